@@ -1,0 +1,28 @@
+# Root of the Hydra tree. `python -m discor_platform --help` lists every group.
+defaults:
+  - run_schema
+  - algo: sac
+  - env: pendulum
+  - trainer: default
+  - logger: csv
+  - optional experiment: null
+  - _self_
+
+seed: 0
+device: cpu
+threads: 0
+deterministic: true
+
+hydra:
+  job:
+    chdir: false
+  # The platform writes .hydra/ itself, after checking that the run directory belongs
+  # to this configuration: Hydra's own copy would overwrite a finished run's record.
+  output_subdir: null
+  run:
+    # A pure function of the configuration, so the same command resumes the same run.
+    dir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed}}
+  sweep:
+    dir: results/sweeps/${now:%Y-%m-%d_%H-%M-%S}
+    # Absolute, so every job of a sweep lands in the same directory a single run uses.
+    subdir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed}}

@@ -1,0 +1,8 @@
+# Gymnasium MuJoCo Ant-v5 (1000-step episodes). env.reward_noise_std=1 gives the
+# paper's noisy-reward variant (Fig. 15).
+defaults:
+  - env_schema
+  - _self_
+name: ant
+suite: mujoco
+id: Ant-v5

@@ -1,0 +1,5 @@
+# eval.csv and train.csv in the run directory.
+defaults:
+  - logger_schema
+  - _self_
+name: csv

@@ -1,0 +1,3 @@
+defaults:
+  - trainer_schema
+  - _self_

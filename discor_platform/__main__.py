@@ -1,0 +1,63 @@
+"""``python -m discor_platform [overrides]``: compose, validate, build, run."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+
+def config_dir() -> str:
+    here = Path(__file__).resolve().parent
+    shipped = here / "conf"              # a regular install: conf/ shipped as package data
+    return str(shipped if (shipped / "config.yaml").exists() else here.parent / "conf")
+
+
+_SKIP_PRECHECK = {"--cfg", "-c", "--info", "-i", "--hydra-help", "--shell-completion", "-sc",
+                  "--version", "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd"}
+
+
+def _fail(message: str) -> None:
+    print(f"discor_platform: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+@hydra.main(version_base="1.3", config_path=config_dir(), config_name="config")
+def _job(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+
+    from discor_platform.config.validate import ConfigError
+    from discor_platform.run import run
+    from discor_platform.trainer import RunInterrupted
+
+    try:
+        run(cfg, HydraConfig.get())
+    except ConfigError as err:
+        _fail(str(err))
+    except RunInterrupted as stop:
+        sys.exit(128 + stop.signum)
+
+
+def main() -> None:
+    from discor_platform.config.precheck import precheck, print_help
+    from discor_platform.config.schema import register
+    from discor_platform.config.validate import ConfigError
+    from discor_platform.rundir import register_resolver
+
+    register()
+    register_resolver()
+    argv = sys.argv[1:]
+    if "--help" in argv or "-h" in argv:
+        print_help(config_dir())
+        return
+    if not _SKIP_PRECHECK.intersection(argv):
+        try:
+            precheck(argv, config_dir())
+        except ConfigError as err:
+            _fail(str(err))
+    _job()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,131 @@
+"""Validate the command line before Hydra creates anything: compose every configuration
+a command asks for and check it, so a bad input costs no compute and overwrites nothing."""
+from __future__ import annotations
+
+import itertools
+from typing import Iterable, List
+
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
+
+from discor_platform.config.validate import ConfigError, _suggest, validate
+
+# Hydra flags that take the next argument as a value.
+_FLAGS_WITH_VALUE = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
+                     "--cfg", "-c", "--package", "-p", "--experimental-rerun"}
+_FLAGS = {"-m", "--multirun", "-r", "--run", "--resolve"}
+# Composing the search path costs little; validating a product of sweeps could not.
+_MAX_COMPOSITIONS = 64
+
+
+def user_groups() -> List[str]:
+    groups = GlobalHydra.instance().hydra.list_all_config_groups()
+    return [g for g in groups if not g.startswith("hydra")]
+
+
+def group_options(group: str) -> List[str]:
+    opts = GlobalHydra.instance().config_loader().get_group_options(group)
+    return [o for o in opts if not o.endswith("_schema")]
+
+
+def overrides_of(argv: Iterable[str]) -> List[str]:
+    out, skip = [], False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg in _FLAGS_WITH_VALUE:
+            skip = True
+        elif arg.startswith("-"):
+            continue
+        else:
+            out.append(arg)
+    return out
+
+
+def _one_line(err: Exception) -> str:
+    cause = err.__cause__ or err.__context__
+    if isinstance(cause, OmegaConfBaseException):
+        key = getattr(cause, "full_key", None)
+        first = str(cause).splitlines()[0]
+        return f"bad value for '{key}': {first}" if key else first
+    lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+    return "; ".join(lines[:2])
+
+
+def _check_groups(parsed) -> None:
+    groups = user_groups()
+    for ov in parsed:
+        key = ov.get_key_element().lstrip("+~")
+        if key not in groups or ov.is_delete():
+            continue
+        options = group_options(key)
+        values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [ov.get_value_element_as_str()]
+        for v in values:
+            if v not in options and v != "null":
+                raise ConfigError(f"unknown {key} '{v}'{_suggest(v, options)}; valid choices: {', '.join(options)}")
+
+
+def _compositions(parsed) -> List[List[str]]:
+    """The base combination (first value of every sweep) plus each sweep value once."""
+    fixed, sweeps = [], []
+    for ov in parsed:
+        key = ov.input_line.split("=", 1)[0]
+        if ov.is_sweep_override():
+            try:
+                values = list(ov.sweep_string_iterator())
+            except Exception:  # glob and other sweeps Hydra expands itself
+                continue
+            sweeps.append([f"{key}={v}" for v in values])
+        else:
+            fixed.append(ov.input_line)
+    base = [s[0] for s in sweeps]
+    combos = [fixed + base]
+    for i, s in enumerate(sweeps):
+        for v in s[1:]:
+            combos.append(fixed + base[:i] + [v] + base[i + 1:])
+    return combos[:_MAX_COMPOSITIONS]
+
+
+def precheck(argv: List[str], config_dir: str) -> None:
+    task_overrides = [o for o in overrides_of(argv) if not o.lstrip("+~").startswith("hydra")]
+    with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
+        try:
+            parsed = OverridesParser.create().parse_overrides(task_overrides)
+        except OverrideParseException as err:
+            raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
+        _check_groups(parsed)
+        for overrides in _compositions(parsed):
+            try:
+                cfg = compose("config", overrides=overrides)
+            except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
+                raise ConfigError(_one_line(err)) from None
+            validate(cfg)
+
+
+def print_help(config_dir: str) -> None:
+    with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
+        lines = [
+            "discor_platform: SAC/DQN with uniform, PER or DisCor training distributions.",
+            "",
+            "Usage: python -m discor_platform [-m] [group=option ...] [key=value ...]",
+            "  e.g. python -m discor_platform env=hammer algo=sac seed=3",
+            "       python -m discor_platform -m env=pendulum seed=0,1,2      (a local sweep)",
+            "       python -m discor_platform experiment=quickstart",
+            "",
+            "Config groups (group=option):",
+        ]
+        for g in sorted(user_groups()):
+            lines.append(f"  {g}: {', '.join(group_options(g))}")
+        lines += [
+            "",
+            "Common keys: seed, device (cpu|cuda|auto), threads, trainer.total_steps, trainer.warmup_steps,",
+            "  trainer.eval_every, trainer.eval_episodes, trainer.checkpoint_every, trainer.updates_per_step,",
+            "  algo.batch_size, algo.hidden_sizes=[256,256], env.num_envs, env.reward_noise_std, env.task.",
+            "Show the composed config: --cfg job.  Hydra's own flags: --hydra-help.",
+            "Runs are written to results/runs/<experiment>/<env>/<algo>[-<hash of other overrides>]/seed<n>;",
+            "re-running the same command resumes a killed run and does nothing for a finished one.",
+        ]
+        print("\n".join(lines))

@@ -1,0 +1,122 @@
+"""Structured config schemas: the yaml files under conf/ hold values, these hold types.
+
+Each yaml names its schema in its defaults list (e.g. ``- sac_schema``); the schemas are
+registered in Hydra's ConfigStore by :func:`register`. Every knob is documented here once.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, List, Optional
+
+from omegaconf import MISSING
+
+
+@dataclass
+class WeightingConfig:
+    """The training distribution: how batches are drawn and weighted."""
+    name: str = MISSING
+
+
+@dataclass
+class UniformWeightingConfig(WeightingConfig):
+    """Standard replay: uniform sampling, every weight 1/B."""
+    name: str = "uniform"
+
+
+@dataclass
+class AlgoConfig:
+    name: str = MISSING
+    gamma: float = 0.99
+    batch_size: int = 256
+    # Hidden layer widths shared by the actor and the critics.
+    hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
+    replay_size: int = 1_000_000
+    weighting: Any = MISSING
+
+
+@dataclass
+class SACConfig(AlgoConfig):
+    name: str = "sac"
+    actor_lr: float = 3e-4
+    critic_lr: float = 3e-4
+    alpha_lr: float = 3e-4
+    tau: float = 0.005            # Polyak rate of the target critics
+    init_alpha: float = 1.0
+    learn_alpha: bool = True
+    # None: the usual -|A| heuristic.
+    target_entropy: Optional[float] = None
+    log_std_min: float = -20.0
+    log_std_max: float = 2.0
+
+
+@dataclass
+class EnvConfig:
+    name: str = MISSING
+    # One module per suite under discor_platform/envs.
+    suite: str = MISSING
+    # Gymnasium id (classic, mujoco) or MetaWorld benchmark id (metaworld).
+    id: str = MISSING
+    # MetaWorld v3 task name (e.g. hammer-v3); unused by the other suites.
+    task: Optional[str] = None
+    # Declared so that incompatible algorithm choices fail before any env is built.
+    action_type: str = "continuous"
+    num_envs: int = 1
+    # None: the environment's own limit (MetaWorld v3: 500; the paper's v1 used 150).
+    max_episode_steps: Optional[int] = None
+    # Paper Fig. 15: train on r + N(0, std^2), evaluate and log the clean reward.
+    reward_noise_std: float = 0.0
+
+
+@dataclass
+class TrainerConfig:
+    total_steps: int = 100_000        # environment steps, summed over env.num_envs
+    warmup_steps: int = 5_000         # uniform-random actions before learning starts
+    updates_per_step: int = 1         # gradient steps per environment step
+    eval_every: int = 10_000
+    eval_episodes: int = 10
+    checkpoint_every: int = 10_000
+    keep_checkpoints: int = 2
+    log_every: int = 1_000            # train.csv row period, in env steps
+    progress_bar: bool = True
+
+
+@dataclass
+class LoggerConfig:
+    name: str = "csv"
+    # CSV is always written; wandb is an additional sink.
+    wandb: bool = False
+    wandb_project: str = "discor_platform"
+    wandb_entity: Optional[str] = None
+    wandb_mode: str = "offline"       # offline works without an account
+
+
+@dataclass
+class RunConfig:
+    seed: int = 0
+    device: str = "cpu"               # cpu | cuda | auto
+    # torch intra-op threads; 0 = torch's default. Parallel local sweeps must share cores.
+    threads: int = 0
+    deterministic: bool = True
+    experiment: Optional[str] = None
+    algo: Any = MISSING
+    env: EnvConfig = MISSING
+    trainer: TrainerConfig = MISSING
+    logger: LoggerConfig = MISSING
+
+
+ALGO_SCHEMAS = {"sac": SACConfig}
+WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig}
+
+
+def register() -> None:
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    cs.store(name="run_schema", node=RunConfig)
+    for name, node in ALGO_SCHEMAS.items():
+        cs.store(group="algo", name=f"{name}_schema", node=node)
+    for name, node in WEIGHTING_SCHEMAS.items():
+        cs.store(group="algo/weighting", name=f"{name}_schema", node=node)
+    cs.store(group="env", name="env_schema", node=EnvConfig)
+    cs.store(group="trainer", name="trainer_schema", node=TrainerConfig)
+    cs.store(group="logger", name="logger_schema", node=LoggerConfig)

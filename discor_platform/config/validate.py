@@ -1,0 +1,92 @@
+"""Checks on a composed config that fail before any compute, each with a one-line message."""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+
+class ConfigError(Exception):
+    """A bad configuration. The message is one line that names the valid choices."""
+
+
+def _suggest(word: str, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def check_known_keys(node: DictConfig, path: str = "") -> None:
+    """Every key must be a field of the node's schema; catches `+typo=` additions too."""
+    schema = OmegaConf.get_type(node)
+    if not dataclasses.is_dataclass(schema):
+        raise ConfigError(f"config node '{path or '<root>'}' has no schema; its yaml must name one in its defaults")
+    fields = {f.name for f in dataclasses.fields(schema)}
+    for key in node.keys():
+        full = f"{path}.{key}" if path else str(key)
+        if key not in fields:
+            raise ConfigError(
+                f"unknown key '{full}'{_suggest(str(key), fields)}; valid keys of "
+                f"{path or 'the top level'}: {', '.join(sorted(fields))}"
+            )
+        child = node._get_node(key)
+        if isinstance(child, DictConfig) and not child._is_none() and not child._is_missing():
+            check_known_keys(child, full)
+
+
+def _require(ok: bool, msg: str) -> None:
+    if not ok:
+        raise ConfigError(msg)
+
+
+def check_ranges(cfg: DictConfig) -> None:
+    t, a, e = cfg.trainer, cfg.algo, cfg.env
+    _require(cfg.device in ("cpu", "cuda", "auto"), f"device={cfg.device!r} is not valid; valid choices: cpu, cuda, auto")
+    _require(cfg.threads >= 0, f"threads must be >= 0 (0 = torch's default), got {cfg.threads}")
+    for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
+        _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
+    for key in ("warmup_steps", "updates_per_step"):
+        _require(t[key] >= 0, f"trainer.{key} must be >= 0, got {t[key]}")
+    _require(a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}")
+    _require(len(a.hidden_sizes) >= 1 and all(h >= 1 for h in a.hidden_sizes),
+             f"algo.hidden_sizes must be a non-empty list of positive widths, got {list(a.hidden_sizes)}")
+    _require(0.0 <= a.gamma < 1.0, f"algo.gamma must be in [0, 1), got {a.gamma}")
+    _require(a.replay_size >= a.batch_size,
+             f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
+    if "tau" in a:
+        _require(0.0 < a.tau <= 1.0, f"algo.tau must be in (0, 1], got {a.tau}")
+    for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha"):
+        if key in a:
+            _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
+    _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
+    _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
+    _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
+             f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
+
+
+# Which action spaces each algorithm can act in.
+ALGO_ACTION_TYPES = {"sac": ("continuous",)}
+
+
+def check_compatible(cfg: DictConfig) -> None:
+    algo, env = cfg.algo.name, cfg.env
+    allowed = ALGO_ACTION_TYPES.get(algo, ())
+    if env.action_type not in allowed:
+        fits = sorted(k for k, v in ALGO_ACTION_TYPES.items() if env.action_type in v)
+        raise ConfigError(
+            f"algo={algo} needs a {' or '.join(allowed)} action space but env={env.name} is "
+            f"{env.action_type}; algorithms for {env.action_type} actions: {', '.join(fits) or 'none yet'}"
+        )
+    if cfg.device == "cuda":
+        import torch
+
+        _require(torch.cuda.is_available(), "device=cuda but no CUDA device is visible; valid choices here: cpu, auto")
+    from discor_platform.envs import check_env_config
+
+    check_env_config(env)
+
+
+def validate(cfg: DictConfig) -> None:
+    check_known_keys(cfg)
+    check_ranges(cfg)
+    check_compatible(cfg)

@@ -1,0 +1,95 @@
+"""Environment suites. Each suite module offers ``check(cfg)`` (cheap, before any compute)
+and ``make(cfg, seed, train)`` returning one gymnasium env; this module adds the shared
+parts: the spec, per-episode seeding and the training vector env."""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import List, Tuple
+
+import gymnasium as gym
+import numpy as np
+
+from discor_platform.config.validate import ConfigError
+
+SUITES = ("classic", "mujoco", "metaworld")
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    obs_shape: Tuple[int, ...]
+    action_type: str                  # continuous | discrete
+    action_dim: int                   # Box dimension, or number of discrete actions
+    action_low: np.ndarray | None
+    action_high: np.ndarray | None
+    tasks: List[str]
+    has_success: bool
+    max_episode_steps: int
+
+
+def _suite(cfg):
+    if cfg.suite not in SUITES:
+        raise ConfigError(f"env.suite={cfg.suite!r} is not known; valid choices: {', '.join(SUITES)}")
+    return importlib.import_module(f"discor_platform.envs.{cfg.suite}")
+
+
+def check_env_config(cfg) -> None:
+    _suite(cfg).check(cfg)
+
+
+def make_env(cfg, seed: int, train: bool) -> gym.Env:
+    env = _suite(cfg).make(cfg, seed, train)
+    if isinstance(env.action_space, gym.spaces.Box):
+        # Agents act in [-1, 1]^d; the env's own bounds are applied here, once.
+        ones = np.ones(env.action_space.shape, np.float32)
+        env = gym.wrappers.RescaleAction(env, -ones, ones)
+    if train and cfg.reward_noise_std > 0:
+        from discor_platform.envs.wrappers import RewardNoise
+
+        env = RewardNoise(env, cfg.reward_noise_std)
+    return env
+
+
+def spec_of(cfg, env: gym.Env) -> EnvSpec:
+    space = env.action_space
+    if isinstance(space, gym.spaces.Box):
+        kind, dim, low, high = "continuous", int(np.prod(space.shape)), space.low, space.high
+    elif isinstance(space, gym.spaces.Discrete):
+        kind, dim, low, high = "discrete", int(space.n), None, None
+    else:
+        raise ConfigError(f"env={cfg.name} has action space {space}; supported: Box, Discrete")
+    if kind != cfg.action_type:
+        raise ConfigError(f"env={cfg.name} declares action_type={cfg.action_type} but its action space is {kind}")
+    return EnvSpec(
+        obs_shape=tuple(env.observation_space.shape),
+        action_type=kind,
+        action_dim=dim,
+        action_low=low,
+        action_high=high,
+        tasks=[cfg.task or cfg.name],
+        has_success=_suite(cfg).HAS_SUCCESS,
+        max_episode_steps=int(env.spec.max_episode_steps) if env.spec and env.spec.max_episode_steps else 0,
+    )
+
+
+TRAIN_STREAM, EVAL_STREAM = 0, 1
+
+
+def episode_seed(seed: int, stream: int, *index: int) -> int:
+    """Independent, reproducible seed for one episode: resuming re-creates any episode
+    from its seed and its actions, whatever the env's internal RNG did before."""
+    return int(np.random.SeedSequence([seed, stream, *index]).generate_state(1)[0])
+
+
+def make_train_vector(cfg, seed: int) -> gym.vector.SyncVectorEnv:
+    # Autoreset off: the trainer resets finished envs itself, each with its episode seed.
+    fns = [lambda: make_env(cfg, seed, train=True) for _ in range(cfg.num_envs)]
+    return gym.vector.SyncVectorEnv(fns, autoreset_mode=gym.vector.AutoresetMode.DISABLED)
+
+
+def random_actions(spec: EnvSpec, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Warm-up actions, uniform over the (rescaled) action space, from the trainer's RNG
+    so they are checkpointed with it."""
+    if spec.action_type == "discrete":
+        return rng.integers(0, spec.action_dim, size=n)
+    return rng.uniform(-1.0, 1.0, size=(n, spec.action_dim)).astype(np.float32)

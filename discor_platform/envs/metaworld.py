@@ -1,0 +1,56 @@
+"""MetaWorld v3 single tasks (MT1): ``env=mt1 env.task=<name>-v3``.
+
+MetaWorld's own task sampler draws the goal from the env's RNG *before* the seeded reset,
+so ``reset(seed=s)`` does not reproduce an episode. We draw the goal from the episode seed
+instead: every episode is a function of its seed, which exact resume relies on.
+"""
+from __future__ import annotations
+
+import importlib.util
+
+import gymnasium as gym
+import numpy as np
+
+from discor_platform.config.validate import ConfigError, _suggest
+
+HAS_SUCCESS = True
+
+
+def task_names():
+    import metaworld
+
+    return sorted(metaworld.ALL_V3_ENVIRONMENTS)
+
+
+def check(cfg) -> None:
+    if importlib.util.find_spec("metaworld") is None:
+        raise ConfigError(f"env={cfg.name} needs MetaWorld: pip install 'discor_platform[metaworld]'")
+    names = task_names()
+    if cfg.task not in names:
+        raise ConfigError(f"env.task={cfg.task!r} is not a MetaWorld v3 task{_suggest(str(cfg.task), names)}; "
+                          f"valid choices: {', '.join(names)}")
+
+
+class SeededGoals(gym.Wrapper):
+    """Choose the episode's goal variation from the reset seed."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        sampler = env
+        while not hasattr(sampler, "toggle_sample_tasks_on_reset"):
+            sampler = sampler.env
+        sampler.toggle_sample_tasks_on_reset(False)
+        self._tasks = sampler.tasks
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            index = np.random.default_rng([seed, 0x7A5C]).integers(len(self._tasks))
+            self.env.unwrapped.set_task(self._tasks[index])
+        return self.env.reset(seed=seed, options=options)
+
+
+def make(cfg, seed: int, train: bool) -> gym.Env:
+    import metaworld  # noqa: F401  (registers the Meta-World/* ids)
+
+    env = gym.make(cfg.id, env_name=cfg.task, seed=seed, max_episode_steps=cfg.max_episode_steps)
+    return SeededGoals(env)

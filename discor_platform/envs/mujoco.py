@@ -1,0 +1,22 @@
+"""Gymnasium MuJoCo v5 tasks (HalfCheetah, Hopper, Walker2d, Ant)."""
+from __future__ import annotations
+
+import importlib.util
+
+import gymnasium as gym
+
+from discor_platform.config.validate import ConfigError
+
+HAS_SUCCESS = False
+IDS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5")
+
+
+def check(cfg) -> None:
+    if importlib.util.find_spec("mujoco") is None:
+        raise ConfigError(f"env={cfg.name} needs MuJoCo: pip install 'discor_platform[mujoco]'")
+    if cfg.id not in gym.registry:
+        raise ConfigError(f"env.id={cfg.id!r} is not registered; MuJoCo ids: {', '.join(IDS)}")
+
+
+def make(cfg, seed: int, train: bool) -> gym.Env:
+    return gym.make(cfg.id, max_episode_steps=cfg.max_episode_steps)

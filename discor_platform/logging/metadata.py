@@ -1,0 +1,79 @@
+"""run.json: what a run is, where and with what it ran. Never dumps the environment
+(it may hold credentials such as WANDB_API_KEY); only named, harmless facts."""
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+PACKAGES = ("discor_platform", "torch", "numpy", "gymnasium", "metaworld", "mujoco", "ale-py",
+            "hydra-core", "omegaconf", "wandb", "submitit", "hydra-submitit-launcher")
+
+
+def package_versions() -> dict:
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def git_commit() -> dict:
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "--verify", "-q", "HEAD"],
+                             capture_output=True, text=True, timeout=5)
+        commit = out.stdout.strip() if out.returncode == 0 else None
+        dirty = bool(subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+                                    capture_output=True, text=True, timeout=5).stdout.strip()) if commit else None
+    except (OSError, subprocess.SubprocessError):
+        commit, dirty = None, None
+    return {"commit": commit, "dirty": dirty}
+
+
+def now() -> str:
+    return time.strftime("%Y-%m-%dT%H:%M:%S%z")
+
+
+class RunInfo:
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.data = json.loads(self.path.read_text()) if self.path.exists() else {}
+
+    def update(self, **fields) -> None:
+        self.data.update(fields)
+        tmp = self.path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(self.data, indent=2, default=str) + "\n")
+        os.replace(tmp, self.path)
+
+    def start(self, cfg, choices: dict) -> None:
+        first = not self.data
+        fields = dict(
+            status="running",
+            experiment=cfg.experiment,
+            env=choices.get("env"),
+            algo=choices.get("algo"),
+            weighting=choices.get("algo/weighting"),
+            seed=int(cfg.seed),
+            git=git_commit(),
+            versions=package_versions(),
+            python=sys.version.split()[0],
+            host=socket.gethostname(),
+            platform=platform.platform(),
+            slurm_job_id=os.environ.get("SLURM_JOB_ID"),
+            last_start=now(),
+        )
+        if first:
+            fields["start_time"] = fields["last_start"]
+            fields["starts"] = 1
+        else:
+            fields["starts"] = int(self.data.get("starts", 1)) + 1
+        self.update(**fields)

@@ -1,0 +1,23 @@
+"""Optional Weights & Biases sink. The run id is kept in run.json, so a resumed run
+continues the same wandb run instead of starting a second one."""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class WandbSink:
+    def __init__(self, cfg, run_dir: Path, run_id: str, config: dict, name: str):
+        try:
+            import wandb
+        except ImportError:
+            from discor_platform.config.validate import ConfigError
+
+            raise ConfigError("logger=wandb needs wandb: pip install 'discor_platform[wandb]'") from None
+        self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=cfg.wandb_mode,
+                              id=run_id, resume="allow", dir=str(run_dir), config=config, name=name)
+
+    def log(self, prefix: str, row: dict) -> None:
+        self.run.log({f"{prefix}/{k}": v for k, v in row.items() if k != "step"} | {"env_step": row["step"]})
+
+    def close(self) -> None:
+        self.run.finish()

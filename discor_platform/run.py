@@ -1,0 +1,116 @@
+"""One run: check the run directory, build the parts, hand them to the trainer."""
+from __future__ import annotations
+
+import logging
+import os
+import random
+import signal
+import sys
+import traceback
+import uuid
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from discor_platform import rundir
+from discor_platform.agents import make_agent
+from discor_platform.checkpoint import Checkpointer
+from discor_platform.config.validate import ConfigError, validate
+from discor_platform.envs import make_env, make_train_vector, spec_of
+from discor_platform.logging.csv_sink import CSVSink
+from discor_platform.logging.metadata import RunInfo, now
+from discor_platform.replay.ring import ReplayBuffer
+from discor_platform.trainer import RunInterrupted, Trainer
+from discor_platform.weighting import make_weighting
+
+log = logging.getLogger("discor_platform")
+
+
+def _device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def _seed_everything(cfg) -> None:
+    random.seed(cfg.seed)
+    np.random.seed(cfg.seed % 2**32)
+    torch.manual_seed(cfg.seed)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    torch.use_deterministic_algorithms(bool(cfg.deterministic))
+
+
+def run(cfg: DictConfig, hydra_cfg) -> str:
+    """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
+    validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
+    run_dir = Path(hydra_cfg.runtime.output_dir)
+    info = RunInfo(run_dir / "run.json")
+    if info.data:
+        rundir.check_same_config(run_dir, cfg)
+        if info.data.get("status") == "finished":
+            print(f"discor_platform: run already finished, nothing to do: {run_dir}")
+            return "already finished"
+    else:
+        rundir.check_foreign(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        rundir.save_hydra_files(run_dir, cfg, hydra_cfg)
+    choices = dict(hydra_cfg.runtime.choices)
+    info.start(cfg, choices)
+
+    _seed_everything(cfg)
+    device = _device(cfg.device)
+    train_envs = make_train_vector(cfg.env, cfg.seed)
+    spec = spec_of(cfg.env, train_envs.envs[0])
+    agent = make_agent(cfg.algo, spec, device)
+    weighting = make_weighting(cfg.algo.weighting)
+    action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
+    replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
+                          np.int64 if spec.action_type == "discrete" else np.float32)
+    checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
+    eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
+
+    restored = checkpointer.load_latest()
+    sinks = []
+    if cfg.logger.wandb:
+        from discor_platform.logging.wandb_sink import WandbSink
+
+        run_id = info.data.get("wandb_run_id") or uuid.uuid4().hex[:12]
+        info.update(wandb_run_id=run_id)
+        name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
+        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name))
+
+    trainer = Trainer(cfg, spec, agent, weighting, replay, train_envs,
+                      lambda: make_env(cfg.env, cfg.seed, train=False),
+                      checkpointer, eval_log, train_log, sinks, device)
+    if restored is not None:
+        step, state = restored
+        eval_log.truncate_after(step)
+        train_log.truncate_after(step)
+        trainer.load_state_dict(state)
+        print(f"discor_platform: resuming {run_dir} from step {step}")
+    else:
+        # A kill before the first checkpoint: start over, without rows of the lost attempt.
+        eval_log.truncate_after(-1)
+        train_log.truncate_after(-1)
+    try:
+        trainer.run(resumed=restored is not None)
+    except RunInterrupted as stop:
+        info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
+        print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
+              file=sys.stderr)
+        raise
+    except BaseException as err:
+        if not isinstance(err, KeyboardInterrupt):
+            info.update(status="failed", error=f"{type(err).__name__}: {err}",
+                        traceback=traceback.format_exc(limit=20), end_time=now())
+        raise
+    finally:
+        for sink in sinks:
+            sink.close()
+        train_envs.close()
+    info.update(status="finished", end_time=now(), step=trainer.step, updates=trainer.updates)
+    print(f"discor_platform: finished {run_dir} (step {trainer.step}, last eval return {trainer.last_eval_return:.2f})")
+    return "finished"

@@ -1,0 +1,90 @@
+"""Run directories: where a configuration's run lives, and whether a directory may be
+resumed by it. The path is a pure function of the configuration, so re-running a command
+resumes its run; a directory made by another configuration is refused, never mixed."""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+from typing import Iterable
+
+from omegaconf import DictConfig, OmegaConf
+
+from discor_platform.config.validate import ConfigError
+
+# Overrides named in the path itself, and settings that cannot change a run's results
+# (how often it is saved, how it reports): neither goes into the hash or the identity.
+_NAMED = {"experiment", "env", "algo", "seed"}
+_NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.keep_checkpoints",
+                 "logger", "threads")
+
+
+def _override_key(override: str) -> str:
+    return override.split("=", 1)[0].lstrip("+~")
+
+
+def _is_identity(key: str) -> bool:
+    return not any(key == k or key.startswith(k + ".") or key.startswith(k + "/") for k in _NOT_IDENTITY)
+
+
+def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed) -> str:
+    extra = sorted(o for o in overrides
+                   if _override_key(o) not in _NAMED and not _override_key(o).startswith("hydra")
+                   and _is_identity(_override_key(o)))
+    algo = str(choices["algo"])
+    if extra:
+        algo += "-" + hashlib.sha1("\n".join(extra).encode()).hexdigest()[:8]
+    experiment = choices.get("experiment") or "default"
+    return os.path.abspath(os.path.join("results", "runs", str(experiment), str(choices["env"]), algo, f"seed{seed}"))
+
+
+def register_resolver() -> None:
+    if not OmegaConf.has_resolver("discor_run_dir"):
+        OmegaConf.register_new_resolver("discor_run_dir", run_dir_name)
+
+
+def identity(cfg: DictConfig) -> dict:
+    flat = {}
+
+    def walk(node, prefix=""):
+        for k, v in node.items():
+            key = f"{prefix}{k}"
+            if isinstance(v, dict):
+                walk(v, key + ".")
+            elif _is_identity(key):
+                flat[key] = v
+
+    walk(OmegaConf.to_container(cfg, resolve=True))
+    return flat
+
+
+def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
+    saved_path = run_dir / ".hydra" / "config.yaml"
+    if not saved_path.exists():
+        raise ConfigError(f"{run_dir} has a run.json but no .hydra/config.yaml; it is damaged, refusing to resume")
+    saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
+    diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
+            for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]
+    if diff:
+        raise ConfigError(f"run directory {run_dir} was made by a different configuration "
+                          f"({'; '.join(diff[:3])}{'; ...' if len(diff) > 3 else ''}); "
+                          f"pass another hydra.run.dir or remove that directory")
+
+
+def check_foreign(run_dir: Path) -> None:
+    """A directory without run.json may hold only Hydra's job log."""
+    if run_dir.is_dir():
+        foreign = [p.name for p in run_dir.iterdir() if not p.name.endswith(".log")]
+        if foreign:
+            raise ConfigError(f"{run_dir} exists and is not a discor_platform run directory "
+                              f"(holds {', '.join(sorted(foreign)[:3])}); pass another hydra.run.dir")
+
+
+def save_hydra_files(run_dir: Path, cfg: DictConfig, hydra_cfg) -> None:
+    out = run_dir / ".hydra"
+    out.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
+    OmegaConf.save(OmegaConf.create(list(hydra_cfg.overrides.task)), out / "overrides.yaml")
+    hydra = OmegaConf.to_container(hydra_cfg, resolve=False)
+    hydra.get("job", {}).pop("env_set", None)  # user-set environment variables may be secrets
+    OmegaConf.save(OmegaConf.create({"hydra": hydra}), out / "hydra.yaml")

@@ -1,0 +1,28 @@
+"""Uniform replay: indices uniform over the buffer, every weight 1/B."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+
+
+class Uniform:
+    def __init__(self, cfg):
+        self.cfg = cfg
+
+    def sample(self, replay, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+        return rng.integers(0, len(replay), size=batch_size)
+
+    def weights(self, batch: Dict[str, torch.Tensor], agent) -> torch.Tensor:
+        n = batch["reward"].shape[0]
+        return torch.full((n,), 1.0 / n, device=batch["reward"].device)
+
+    def observe(self, indices: np.ndarray, info: Dict[str, torch.Tensor]) -> None:
+        """Uniform replay learns nothing from the TD errors."""
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        pass
