@@ -171,7 +171,8 @@ class Trainer:
             "episodes": {
                 "seed": list(self.ep_seed),
                 "count": torch.from_numpy(self.ep_count.copy()),
-                "actions": [torch.from_numpy(np.asarray(a, np.float32).reshape(len(a), -1)) for a in self.ep_actions],
+                "actions": [torch.from_numpy(np.asarray(a, np.float32).reshape((len(a), *self.envs.single_action_space.shape)))
+                            for a in self.ep_actions],
                 "obs": torch.from_numpy(self.obs.copy()),
                 "finished": [list(map(float, e)) for e in self._episodes],
             },

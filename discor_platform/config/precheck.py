@@ -2,14 +2,14 @@
 a command asks for and check it, so a bad input costs no compute and overwrites nothing."""
 from __future__ import annotations
 
-import itertools
+import dataclasses
 from typing import Iterable, List
 
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
-from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from discor_platform.config.validate import ConfigError, _suggest, validate
 
@@ -47,6 +47,10 @@ def overrides_of(argv: Iterable[str]) -> List[str]:
 
 def _one_line(err: Exception) -> str:
     cause = err.__cause__ or err.__context__
+    if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
+        fields = [f.name for f in dataclasses.fields(cause.object_type)]
+        leaf = str(cause.full_key).rsplit(".", 1)[-1]
+        return f"unknown key '{cause.full_key}'{_suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
     if isinstance(cause, OmegaConfBaseException):
         key = getattr(cause, "full_key", None)
         first = str(cause).splitlines()[0]

@@ -1,0 +1,96 @@
+"""Every option of every group composes and validates; each kind of bad input fails before
+any compute with a one-line error, a non-zero exit and no traceback."""
+import os
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from conftest import TINY, cli
+from discor_platform.__main__ import config_dir
+from discor_platform.config.precheck import group_options, user_groups
+from discor_platform.config.schema import register
+from discor_platform.config.validate import ConfigError, validate
+
+register()
+
+
+def _all_options():
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        return [(g, o) for g in user_groups() for o in group_options(g)]
+
+
+@pytest.mark.parametrize("group,option", _all_options())
+def test_every_option_composes_and_validates(group, option):
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        cfg = compose("config", overrides=[f"{group}={option}"])
+    if cfg.env.suite == "metaworld":
+        pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    if cfg.env.suite == "mujoco":
+        pytest.importorskip("mujoco", reason="the mujoco extra is not installed")
+    if cfg.env.action_type == "discrete":
+        with pytest.raises(ConfigError, match="continuous"):
+            validate(cfg)  # no discrete-action algorithm yet: refused with a clear message
+    else:
+        validate(cfg)
+
+
+def test_groups_required_by_the_brief_exist():
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        groups = set(user_groups())
+        assert {"algo", "algo/weighting", "env", "logger", "experiment", "trainer"} <= groups
+        assert {"stick_pull", "push_wall", "stick_push", "dial_turn", "hammer", "peg_insert_side", "mt1",
+                "pendulum", "halfcheetah", "hopper", "walker2d", "ant"} <= set(group_options("env"))
+
+
+BAD = [
+    (["algo=sacc"], "unknown algo 'sacc' (did you mean 'sac'?); valid choices: sac"),
+    (["env=pendulm"], "valid choices: ant, cartpole"),
+    (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
+    (["+typo=1"], "unknown key 'typo'"),
+    (["+algo.batch_sise=3"], "unknown key 'algo.batch_sise' (did you mean 'batch_size'?)"),
+    (["trainer.totl_steps=5"], "trainer.totl_steps"),
+    (["trainer.total_steps=abc"], "bad value for 'trainer.total_steps'"),
+    (["trainer.total_steps=0"], "trainer.total_steps must be >= 1"),
+    (["algo.gamma=1.5"], "algo.gamma must be in [0, 1)"),
+    (["algo.hidden_sizes=[]"], "algo.hidden_sizes must be a non-empty list"),
+    (["device=tpu"], "valid choices: cpu, cuda, auto"),
+    (["env=cartpole"], "algo=sac needs a continuous action space but env=cartpole is discrete"),
+    (["env=mt1", "env.task=hamer-v3"], "is not a MetaWorld v3 task (did you mean 'hammer-v3'?)"),
+    (["-m", "seed=0,1", "algo=sac,sacc"], "unknown algo 'sacc'"),
+    (["-m", "trainer.total_steps=100,-1"], "trainer.total_steps must be >= 1"),
+]
+
+
+@pytest.mark.parametrize("args,message", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_input_is_one_line_error_before_any_compute(workdir, args, message):
+    if any("mt1" in a for a in args):
+        pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    proc = cli(args, workdir, check=False)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("discor_platform: error: ")
+    assert message in lines[0]
+    assert not Path(workdir, "results").exists()  # nothing was written
+
+
+def test_help_lists_every_group_and_option(workdir):
+    out = cli(["--help"], workdir).stdout
+    for group in ("algo", "algo/weighting", "env", "experiment", "logger", "trainer"):
+        assert f"  {group}: " in out
+    assert "hammer" in out and "quickstart" in out and "_schema" not in out
+
+
+def test_run_dir_is_a_function_of_the_configuration(workdir):
+    from discor_platform.rundir import run_dir_name
+
+    ch = {"experiment": None, "env": "pendulum", "algo": "sac"}
+    base = run_dir_name(ch, ["seed=3", "env=pendulum"], 3)
+    assert base.endswith(os.path.join("results", "runs", "default", "pendulum", "sac", "seed3"))
+    a = run_dir_name(ch, ["trainer.total_steps=10", "algo.batch_size=8"], 3)
+    b = run_dir_name(ch, ["algo.batch_size=8", "trainer.total_steps=10"], 3)
+    assert a == b != base  # order does not matter, the overrides do
+    # Settings that cannot change results do not fork the run directory.
+    assert run_dir_name(ch, ["trainer.progress_bar=false", "threads=1", "logger=wandb"], 3) == base

@@ -1,0 +1,93 @@
+"""Env suites: smoke runs of MetaWorld and MuJoCo through the real CLI, reward noise,
+per-episode seeding (the basis of exact resume)."""
+import csv
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from conftest import TINY, cli, run_dirs
+from discor_platform.envs import episode_seed, make_env
+
+
+def _env_cfg(**kw):
+    base = dict(name="pendulum", suite="classic", id="Pendulum-v1", task=None, action_type="continuous",
+                num_envs=1, max_episode_steps=None, reward_noise_std=0.0)
+    return OmegaConf.create({**base, **kw})
+
+
+def _rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_reward_noise_trains_on_noisy_reward_and_keeps_the_clean_one():
+    env = make_env(_env_cfg(reward_noise_std=1.0), 0, train=True)
+    env.reset(seed=3)
+    diffs = []
+    for _ in range(200):
+        _, r, _, _, info = env.step(env.action_space.sample())
+        diffs.append(r - info["clean_reward"])
+    diffs = np.array(diffs)
+    assert abs(diffs.mean()) < 0.25 and 0.8 < diffs.std() < 1.2  # N(0, 1)
+    eval_env = make_env(_env_cfg(reward_noise_std=1.0), 0, train=False)
+    eval_env.reset(seed=3)
+    assert "clean_reward" not in eval_env.step(eval_env.action_space.sample())[4]  # evaluation is clean
+
+
+def test_episode_seeds_are_distinct_and_stable():
+    seeds = {episode_seed(0, 0, i, k) for i in range(4) for k in range(50)}
+    assert len(seeds) == 200
+    assert episode_seed(0, 0, 1, 2) == episode_seed(0, 0, 1, 2) != episode_seed(1, 0, 1, 2)
+
+
+def _replay(env, seed, actions):
+    obs = [env.reset(seed=seed)[0]]
+    obs += [env.step(a)[0] for a in actions]
+    return np.array(obs)
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(name="hammer", suite="metaworld", id="Meta-World/MT1", task="hammer-v3")],
+                         ids=["pendulum", "metaworld"])
+def test_an_episode_is_a_function_of_its_seed_and_actions(kw):
+    if kw.get("suite") == "metaworld":
+        pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    env = make_env(_env_cfg(**kw), 0, train=True)
+    actions = np.random.default_rng(0).uniform(-1, 1, (30, env.action_space.shape[0])).astype(np.float32)
+    first = _replay(env, 11, actions)
+    _replay(env, 12, actions[:10])           # another episode in between
+    again = _replay(env, 11, actions)
+    fresh = _replay(make_env(_env_cfg(**kw), 0, train=True), 11, actions)
+    np.testing.assert_array_equal(first, again)
+    np.testing.assert_array_equal(first, fresh)
+
+
+def test_metaworld_smoke_run_logs_success(workdir):
+    pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    cli(TINY + ["env=hammer", "trainer.total_steps=400", "trainer.eval_every=200"], workdir)
+    (run_dir,) = run_dirs(workdir)
+    rows = _rows(run_dir / "eval.csv")
+    assert [r["step"] for r in rows] == ["0", "200", "400"]
+    assert all(r["task"] == "hammer-v3" and r["success_rate"] in ("0.0", "1.0") for r in rows)
+
+
+@pytest.mark.parametrize("env", ["halfcheetah", "hopper"])
+def test_mujoco_smoke_run_with_reward_noise(workdir, env):
+    pytest.importorskip("mujoco", reason="the mujoco extra is not installed")
+    cli(TINY + [f"env={env}", "env.reward_noise_std=1.0", "env.num_envs=2"], workdir)
+    (run_dir,) = run_dirs(workdir)
+    rows = _rows(run_dir / "eval.csv")
+    assert len(rows) == 3 and all(r["success_rate"] == "" for r in rows)
+    train = _rows(run_dir / "train.csv")
+    assert float(train[-1]["critic_loss"]) > 0
+
+
+def test_local_sweep_writes_one_run_dir_per_seed(workdir):
+    cli(["-m", "seed=0,1"] + TINY + ["trainer.total_steps=200"], workdir)
+    dirs = run_dirs(workdir)
+    assert [d.name for d in dirs] == ["seed0", "seed1"]
+    assert dirs[0].parent == dirs[1].parent
+    assert all((d / ".hydra" / "config.yaml").exists() and (d / "eval.csv").exists() for d in dirs)
+    # Re-running the sweep resumes/skips each job instead of starting over.
+    out = cli(["-m", "seed=0,1"] + TINY + ["trainer.total_steps=200"], workdir).stdout
+    assert out.count("already finished") == 2

@@ -1,0 +1,130 @@
+"""Determinism and exact resume: a run killed at any point and re-run ends with the same
+metrics and parameters as one never killed (CPU, same seed)."""
+import csv
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+from conftest import TINY, cli, run_dirs
+from discor_platform.checkpoint import Checkpointer
+
+ARGS = TINY + ["trainer.total_steps=1200", "trainer.eval_every=300", "trainer.checkpoint_every=100",
+               "trainer.warmup_steps=100", "trainer.eval_episodes=2", "env.num_envs=2",
+               "env.reward_noise_std=0.5", "seed=7"]
+
+
+def _final(run_dir: Path):
+    step, state = Checkpointer(run_dir / "checkpoints", 1).load_latest()
+    return step, state
+
+
+def _assert_same_tree(a, b, path="agent"):
+    if isinstance(a, torch.Tensor):
+        assert torch.equal(a, b), path
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), path
+        for k in a:
+            _assert_same_tree(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)):
+        for i, (x, y) in enumerate(zip(a, b)):
+            _assert_same_tree(x, y, f"{path}[{i}]")
+    else:
+        assert a == b, path
+
+
+def _train_rows(run_dir: Path):
+    with open(run_dir / "train.csv") as f:
+        return [{k: v for k, v in r.items() if not k.endswith("_per_s")} for r in csv.DictReader(f)]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("reference")
+    cli(ARGS, cwd)
+    (run_dir,) = run_dirs(cwd)
+    return run_dir
+
+
+def _start(cwd):
+    env = dict(os.environ, WANDB_MODE="offline")
+    return subprocess.Popen([sys.executable, "-m", "discor_platform", *ARGS], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_checkpoint(cwd, proc, timeout=120):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if list(Path(cwd).rglob("checkpoints/step_*/COMPLETE")):
+            return
+        if proc.poll() is not None:
+            raise AssertionError(f"run ended before its first checkpoint: {proc.communicate()}")
+        time.sleep(0.05)
+    raise AssertionError("no checkpoint appeared")
+
+
+def test_same_seed_same_eval_csv(reference, tmp_path):
+    cli(ARGS, tmp_path)
+    (run_dir,) = run_dirs(tmp_path)
+    assert (run_dir / "eval.csv").read_text() == (reference / "eval.csv").read_text()
+    _assert_same_tree(_final(run_dir)[1]["agent"], _final(reference)[1]["agent"])
+
+
+@pytest.mark.parametrize("attempt", [0, 1])
+def test_sigkill_at_a_random_point_then_resume_is_exact(reference, tmp_path, attempt):
+    proc = _start(tmp_path)
+    _wait_for_checkpoint(tmp_path, proc)
+    delay = random.uniform(0.0, 2.0)
+    time.sleep(delay)
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
+    proc.kill()
+    proc.communicate()
+    (run_dir,) = run_dirs(tmp_path)
+    out = cli(ARGS, tmp_path).stdout
+    assert "resuming" in out, f"delay {delay:.2f}s: {out}"
+    assert (run_dir / "eval.csv").read_text() == (reference / "eval.csv").read_text(), f"delay {delay:.2f}s"
+    assert _train_rows(run_dir) == _train_rows(reference)
+    step, state = _final(run_dir)
+    ref_step, ref_state = _final(reference)
+    assert step == ref_step == 1200
+    _assert_same_tree(state["agent"], ref_state["agent"])
+    _assert_same_tree(state["replay"], ref_state["replay"], "replay")
+
+
+def test_sigterm_checkpoints_and_resumes(reference, tmp_path):
+    proc = _start(tmp_path)
+    _wait_for_checkpoint(tmp_path, proc)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    if proc.returncode == 0:
+        pytest.skip("the run finished before the signal arrived")  # a fast machine; nothing to test
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "re-run the same command to resume" in err
+    (run_dir,) = run_dirs(tmp_path)
+    import json
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "running" and info["interrupted"]["signal"] == "SIGTERM"
+    cli(ARGS, tmp_path)
+    assert (run_dir / "eval.csv").read_text() == (reference / "eval.csv").read_text()
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "finished"
+
+
+def test_finished_run_is_a_noop_and_other_configs_are_refused(reference, tmp_path):
+    cwd = reference.parents[5]  # the reference's working directory
+    before = {p: p.stat().st_mtime_ns for p in reference.rglob("*") if p.is_file()}
+    out = cli(ARGS, cwd).stdout
+    assert "already finished, nothing to do" in out
+    # A different configuration pointed at the same directory is refused, files untouched.
+    proc = cli(ARGS + ["trainer.total_steps=1300", f"hydra.run.dir={reference}"], cwd, check=False)
+    assert proc.returncode == 2
+    assert "was made by a different configuration (trainer.total_steps: 1200 -> 1300)" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    after = {p: p.stat().st_mtime_ns for p in reference.rglob("*") if p.is_file()}
+    assert before == {p: t for p, t in after.items() if p in before}
+    assert all(p.suffix == ".log" for p in set(after) - set(before))
