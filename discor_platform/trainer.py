@@ -219,6 +219,8 @@ class Trainer:
 
     # ---- the loop ---------------------------------------------------------------------
     def _on_signal(self, signum, frame):
+        if signum == signal.SIGINT and self._stop_signal is not None:
+            raise KeyboardInterrupt  # a second Ctrl-C: stop now, the last checkpoint stays
         self._stop_signal = signum
 
     def run(self, resumed: bool) -> None:
@@ -245,8 +247,9 @@ class Trainer:
                 if _due(prev, self.step, self.t.log_every):
                     now = time.perf_counter()
                     self._log_train(now - t0, self.step - s0, self.updates - u0)
+                    bar.set_postfix(updates=self.updates, updates_per_s=f"{(self.updates - u0) / (now - t0 + 1e-9):.0f}",
+                                    last_eval=f"{self.last_eval_return:.1f}", refresh=False)
                     t0, s0, u0 = now, self.step, self.updates
-                    bar.set_postfix(updates=self.updates, last_eval=f"{self.last_eval_return:.1f}", refresh=False)
                 if _due(prev, self.step, self.t.eval_every) or self.step >= self.t.total_steps:
                     self.evaluate()
                 if _due(prev, self.step, self.t.checkpoint_every) or self.step >= self.t.total_steps:

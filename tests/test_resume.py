@@ -52,9 +52,9 @@ def reference(tmp_path_factory):
     return run_dir
 
 
-def _start(cwd):
+def _start(cwd, args=ARGS):
     env = dict(os.environ, WANDB_MODE="offline")
-    return subprocess.Popen([sys.executable, "-m", "discor_platform", *ARGS], cwd=cwd, env=env,
+    return subprocess.Popen([sys.executable, "-m", "discor_platform", *args], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -128,3 +128,24 @@ def test_finished_run_is_a_noop_and_other_configs_are_refused(reference, tmp_pat
     after = {p: p.stat().st_mtime_ns for p in reference.rglob("*") if p.is_file()}
     assert before == {p: t for p, t in after.items() if p in before}
     assert all(p.suffix == ".log" for p in set(after) - set(before))
+
+
+def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
+    """MetaWorld state (goal, objects, time limit) is rebuilt by replaying the episode."""
+    pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    args = TINY + ["env=hammer", "trainer.total_steps=700", "trainer.eval_every=350", "trainer.checkpoint_every=130",
+                   "trainer.warmup_steps=100", "seed=5"]
+    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
+    ref_cwd.mkdir(), cwd.mkdir()
+    cli(args, ref_cwd)
+    proc = _start(cwd, args)
+    _wait_for_checkpoint(cwd, proc)
+    time.sleep(random.uniform(0.0, 1.0))
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
+    proc.kill()
+    proc.communicate()
+    assert "resuming" in cli(args, cwd).stdout
+    (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
+    assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
+    assert _train_rows(run) == _train_rows(ref)
+    _assert_same_tree(_final(run)[1]["agent"], _final(ref)[1]["agent"])

@@ -1,0 +1,35 @@
+"""run.json contents, wandb offline with a stable run id, and no secrets in anything written."""
+import json
+
+import pytest
+
+from conftest import TINY, cli, run_dirs
+
+SECRET = "wandb-secret-key-0123456789abcdef0123456789"
+
+
+def test_run_json_records_the_run(workdir):
+    cli(TINY + ["trainer.total_steps=200"], workdir)
+    (run_dir,) = run_dirs(workdir)
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "finished" and info["env"] == "pendulum" and info["algo"] == "sac" and info["seed"] == 0
+    for pkg in ("torch", "gymnasium", "metaworld", "ale-py", "hydra-core"):
+        assert pkg in info["versions"]
+    assert {"start_time", "end_time", "host", "git", "slurm_job_id"} <= set(info)
+    assert (run_dir / ".hydra" / "config.yaml").exists() and (run_dir / ".hydra" / "overrides.yaml").exists()
+    header = (run_dir / "eval.csv").read_text().splitlines()[0]
+    assert header == "step,task,episodes,return_mean,return_std,success_rate"
+    train_header = (run_dir / "train.csv").read_text().splitlines()[0].split(",")
+    assert {"step", "critic_loss", "actor_loss", "alpha", "q_mean", "updates_per_s", "env_steps_per_s"} <= set(train_header)
+
+
+def test_wandb_offline_keeps_run_id_and_writes_no_secret(workdir):
+    pytest.importorskip("wandb", reason="the wandb extra is not installed")
+    args = TINY + ["logger=wandb", "trainer.total_steps=200"]
+    cli(args, workdir, env={"WANDB_API_KEY": SECRET, "MY_TOKEN": SECRET})
+    (run_dir,) = run_dirs(workdir)
+    run_id = json.loads((run_dir / "run.json").read_text())["wandb_run_id"]
+    assert list((run_dir / "wandb").glob(f"offline-run-*-{run_id}"))
+    for path in run_dir.rglob("*"):
+        if path.is_file():
+            assert SECRET.encode() not in path.read_bytes(), f"secret leaked into {path}"

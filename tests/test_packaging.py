@@ -1,0 +1,34 @@
+"""conf/ ships inside the package, so a regular (non-editable) install runs."""
+import os
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_every_conf_folder_is_a_listed_package():
+    packages = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    for d in [ROOT / "conf", *(p for p in (ROOT / "conf").rglob("*") if p.is_dir())]:
+        name = "discor_platform." + ".".join(d.relative_to(ROOT).parts)
+        assert name in packages, f"{name} missing from [tool.setuptools] packages in pyproject.toml"
+
+
+def test_wheel_contains_the_config_tree_and_runs_from_it(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
+                    str(tmp_path), str(ROOT)], check=True, capture_output=True)
+    (wheel,) = tmp_path.glob("*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    shipped = {str(p.relative_to(ROOT / "conf")) for p in (ROOT / "conf").rglob("*.yaml")}
+    assert {f"discor_platform/conf/{s}" for s in shipped} <= names
+    target = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(target)
+    env = dict(os.environ, PYTHONPATH=str(target))
+    out = subprocess.run([sys.executable, "-m", "discor_platform", "--help"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, check=True).stdout
+    assert "hammer" in out
+    src = subprocess.run([sys.executable, "-c", "import discor_platform.__main__ as m; print(m.config_dir())"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, check=True).stdout
+    assert src.strip().startswith(str(target))
