@@ -64,11 +64,12 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
     device = _device(cfg.device)
     train_envs = make_train_vector(cfg.env, cfg.seed)
     spec = spec_of(cfg.env, train_envs.envs[0])
-    agent = make_agent(cfg.algo, spec, device)
-    weighting = make_weighting(cfg.algo.weighting)
+    agent = make_agent(cfg.algo, spec, device, cfg.trainer)
+    weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, cfg.trainer.total_steps, device)
     action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
+    obs_dtype = np.uint8 if train_envs.single_observation_space.dtype == np.uint8 else np.float32
     replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
-                          np.int64 if spec.action_type == "discrete" else np.float32)
+                          np.int64 if spec.action_type == "discrete" else np.float32, obs_dtype)
     checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
     eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
 

@@ -15,6 +15,8 @@ import torch
 from tqdm import tqdm
 
 from discor_platform.envs import EVAL_STREAM, TRAIN_STREAM, episode_seed, random_actions
+from discor_platform.replay.nstep import NStepAdder
+from discor_platform.weighting import weight_stats
 
 
 class RunInterrupted(Exception):
@@ -41,6 +43,7 @@ class Trainer:
         self.seed = int(cfg.seed)
         self.n_envs = train_envs.num_envs
         self.rng = np.random.default_rng([self.seed, 0xDA7A])
+        self.adder = NStepAdder(cfg.algo.n_step, cfg.algo.gamma, self.n_envs)
         self.step = 0
         self.updates = 0
         self.last_eval_return = float("nan")
@@ -57,6 +60,7 @@ class Trainer:
             self.ep_count[i] += 1
             seeds[i] = self.ep_seed[i]
             self.ep_actions[i], self.ep_return[i], self.ep_clean[i], self.ep_success[i] = [], 0.0, 0.0, False
+            self.adder.reset(int(i))
         if mask.all():
             obs, _ = self.envs.reset(seed=seeds)
         else:
@@ -69,16 +73,19 @@ class Trainer:
         self.ep_actions: List[list] = [[] for _ in range(n)]
         self.ep_return, self.ep_clean = np.zeros(n), np.zeros(n)
         self.ep_success = np.zeros(n, bool)
-        self.obs = np.zeros((n, *self.envs.single_observation_space.shape), np.float32)
+        space = self.envs.single_observation_space
+        self.obs = np.zeros((n, *space.shape), np.uint8 if space.dtype == np.uint8 else np.float32)
         self._begin_episodes(np.ones(n, bool))
 
     def _collect(self) -> None:
         if self.step < self.t.warmup_steps:
             action = random_actions(self.spec, self.rng, self.n_envs)
         else:
-            action = self.agent.act(self.obs, deterministic=False)
+            action = self.agent.act(self.obs, deterministic=False, step=self.step)
         next_obs, reward, terminated, truncated, info = self.envs.step(action)
-        self.replay.add(self.obs, action, reward, next_obs, terminated.astype(np.float32))
+        done = terminated | truncated
+        for i in range(self.n_envs):
+            self._store(self.adder.push(i, self.obs[i], action[i], reward[i], next_obs[i], terminated[i], truncated[i]))
         clean = info.get("clean_reward", reward)
         success = info.get("success", np.zeros(self.n_envs))
         for i in range(self.n_envs):
@@ -86,24 +93,37 @@ class Trainer:
         self.ep_return += reward
         self.ep_clean += clean
         self.ep_success |= np.asarray(success, dtype=float) > 0
-        self.obs = next_obs.astype(np.float32)
+        self.obs = next_obs.astype(self.obs.dtype)
         self.step += self.n_envs
-        done = terminated | truncated
         if done.any():
             for i in np.flatnonzero(done):
                 self._episodes.append((self.ep_return[i], self.ep_clean[i], bool(self.ep_success[i])))
             self._begin_episodes(done)
 
+    def _store(self, transitions) -> None:
+        if transitions:
+            idx = self.replay.add(*transitions)
+            self.weighting.on_add(idx)
+
     # ---- learning -------------------------------------------------------------------
-    def _learn(self) -> None:
-        if self.step < self.t.warmup_steps or len(self.replay) < self.cfg.algo.batch_size:
+    def _updates_due(self, prev: int) -> int:
+        """Updates owed for env steps (prev, step] after the warm-up: a function of the step
+        alone, so fractional rates (DQN: one update per 4 steps) survive resume."""
+        w, rate = self.t.warmup_steps, self.t.updates_per_step
+        done_before = int(max(0, prev - w + 1) * rate) if prev >= w else 0
+        return int(max(0, self.step - w + 1) * rate) - done_before if self.step >= w else 0
+
+    def _learn(self, prev: int) -> None:
+        n = self._updates_due(prev)
+        if len(self.replay) < self.cfg.algo.batch_size:
             return
-        for _ in range(self.t.updates_per_step * self.n_envs):
-            idx = self.weighting.sample(self.replay, self.cfg.algo.batch_size, self.rng)
+        for _ in range(n):
+            idx = self.weighting.sample(self.replay, self.cfg.algo.batch_size, self.rng, self.step)
             batch = self.replay.get(idx, self.device)
-            weights = self.weighting.weights(batch, self.agent)
+            weights = self.weighting.weights(idx, batch, self.agent)
             info = self.agent.update(batch, weights)
-            self.weighting.observe(idx, info)
+            info.update(self.weighting.observe(idx, batch, info, self.agent))
+            info.update(weight_stats(weights))
             for k, v in info.items():
                 if v.dim() == 0:
                     self._metrics[k].append(v)
@@ -121,7 +141,7 @@ class Trainer:
                 obs, _ = env.reset(seed=episode_seed(self.seed, EVAL_STREAM, j))
                 ret, success, done = 0.0, False, False
                 while not done:
-                    action = self.agent.act(np.asarray(obs, np.float32)[None], deterministic=True)[0]
+                    action = self.agent.act(np.asarray(obs)[None], deterministic=True, step=self.step)[0]
                     obs, reward, terminated, truncated, info = env.step(action)
                     ret += float(reward)
                     success |= float(info.get("success", 0.0)) > 0
@@ -189,14 +209,18 @@ class Trainer:
         n = self.n_envs
         self.ep_seed, self.ep_count = list(ep["seed"]), ep["count"].numpy().copy()
         self.ep_return, self.ep_clean, self.ep_success = np.zeros(n), np.zeros(n), np.zeros(n, bool)
-        self.obs, _ = self.envs.reset(seed=list(self.ep_seed))
-        self.obs = self.obs.astype(np.float32)
+        obs, _ = self.envs.reset(seed=list(self.ep_seed))
+        space = self.envs.single_observation_space
+        self.obs = obs.astype(np.uint8 if space.dtype == np.uint8 else np.float32)
         self.ep_actions = [[] for _ in range(n)]
         for i, actions in enumerate(ep["actions"]):
             sub = self.envs.envs[i]
+            self.adder.reset(i)
             for a in actions.numpy():
                 a = a.reshape(self.envs.single_action_space.shape).astype(self.envs.single_action_space.dtype)
-                o, r, _, _, info = sub.step(a)
+                o, r, term, trunc, info = sub.step(a)
+                # Rebuild the pending n-step queue; its finished transitions are in the replay already.
+                self.adder.push(i, self.obs[i], a, r, o, term, trunc)
                 self.obs[i] = o
                 self.ep_actions[i].append(a)
                 self.ep_return[i] += r
@@ -243,7 +267,7 @@ class Trainer:
                     raise RunInterrupted(self._stop_signal, self.step)
                 prev = self.step
                 self._collect()
-                self._learn()
+                self._learn(prev)
                 if _due(prev, self.step, self.t.log_every):
                     now = time.perf_counter()
                     self._log_train(now - t0, self.step - s0, self.updates - u0)

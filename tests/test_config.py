@@ -22,17 +22,19 @@ def _all_options():
 
 @pytest.mark.parametrize("group,option", _all_options())
 def test_every_option_composes_and_validates(group, option):
+    overrides = [f"{group}={option}"]
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        cfg = compose("config", overrides=[f"{group}={option}"])
+        cfg = compose("config", overrides=overrides)
+        # pair each option with a compatible partner: DQN needs discrete actions
+        if cfg.algo.name == "dqn" and cfg.env.action_type != "discrete":
+            cfg = compose("config", overrides=overrides + ["env=cartpole"])
+        elif cfg.env.action_type == "discrete" and cfg.algo.name != "dqn":
+            cfg = compose("config", overrides=overrides + ["algo=dqn"])
     if cfg.env.suite == "metaworld":
         pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
     if cfg.env.suite == "mujoco":
         pytest.importorskip("mujoco", reason="the mujoco extra is not installed")
-    if cfg.env.action_type == "discrete":
-        with pytest.raises(ConfigError, match="continuous"):
-            validate(cfg)  # no discrete-action algorithm yet: refused with a clear message
-    else:
-        validate(cfg)
+    validate(cfg)
 
 
 def test_groups_required_by_the_brief_exist():
@@ -44,7 +46,12 @@ def test_groups_required_by_the_brief_exist():
 
 
 BAD = [
-    (["algo=sacc"], "unknown algo 'sacc' (did you mean 'sac'?); valid choices: sac"),
+    (["algo=sacc"], "unknown algo 'sacc' (did you mean 'sac'?); valid choices: discor_dqn, discor_sac, dqn,"),
+    (["algo=dqn"], "algo=dqn needs a discrete action space but env=pendulum is continuous; "
+                   "algorithms for continuous actions: sac"),
+    (["algo=discor_sac", "algo.weighting.output=exp"], "valid choices: linear, softplus, relu"),
+    (["algo=per_sac", "algo.weighting.critic_reduce=min"], "valid choices: mean, max"),
+    (["algo/weighting=per", "algo.weighting.beta0=2"], "algo.weighting.beta0 must be in [0, 1]"),
     (["env=pendulm"], "valid choices: ant, cartpole"),
     (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
     (["+typo=1"], "unknown key 'typo'"),
@@ -55,7 +62,8 @@ BAD = [
     (["algo.gamma=1.5"], "algo.gamma must be in [0, 1)"),
     (["algo.hidden_sizes=[]"], "algo.hidden_sizes must be a non-empty list"),
     (["device=tpu"], "valid choices: cpu, cuda, auto"),
-    (["env=cartpole"], "algo=sac needs a continuous action space but env=cartpole is discrete"),
+    (["env=cartpole"], "algo=sac needs a continuous action space but env=cartpole is discrete; "
+                       "algorithms for discrete actions: dqn"),
     (["env=mt1", "env.task=hamer-v3"], "is not a MetaWorld v3 task (did you mean 'hammer-v3'?)"),
     (["-m", "seed=0,1", "algo=sac,sacc"], "unknown algo 'sacc'"),
     (["-m", "trainer.total_steps=100,-1"], "trainer.total_steps must be >= 1"),

@@ -102,14 +102,14 @@ def test_sac_update_target_and_td_by_independent_numpy_forward():
     rng = np.random.default_rng(0)
     B = 4
     batch = {"obs": rng.normal(size=(B, 3)), "action": rng.uniform(-1, 1, (B, 2)), "reward": rng.normal(size=B),
-             "next_obs": rng.normal(size=(B, 3)), "terminated": np.array([0, 0, 1, 0])}
+             "next_obs": rng.normal(size=(B, 3)), "terminated": np.array([0, 0, 1, 0]), "discount": np.full(B, 0.99)}
     tb = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
     actor = [(l.weight.detach().numpy().astype(np.float64), l.bias.detach().numpy().astype(np.float64))
              for l in agent.actor.net if isinstance(l, torch.nn.Linear)]
     crit = [[(l.weight[i].detach().numpy().astype(np.float64), l.bias[i, 0].detach().numpy().astype(np.float64))
-             for l in agent.critic_target.layers] for i in range(2)]
+             for l in agent.critic_target.net.layers] for i in range(2)]
     q_online = [[(l.weight[i].detach().numpy().astype(np.float64), l.bias[i, 0].detach().numpy().astype(np.float64))
-                 for l in agent.critic.layers] for i in range(2)]
+                 for l in agent.critic.net.layers] for i in range(2)]
     info = agent.update(tb, torch.full((B,), 1.0 / B))
 
     # std = e^-30: the policy sample is tanh(mean) to float precision, and
@@ -139,7 +139,7 @@ def test_sac_update_moves_target_critic_by_polyak_rate():
     before_t = [p.detach().clone() for p in agent.critic_target.parameters()]
     B = 5
     tb = {"obs": torch.randn(B, 3), "action": torch.rand(B, 2) * 2 - 1, "reward": torch.randn(B),
-          "next_obs": torch.randn(B, 3), "terminated": torch.zeros(B)}
+          "next_obs": torch.randn(B, 3), "terminated": torch.zeros(B), "discount": torch.full((B,), 0.99)}
     agent.update(tb, torch.full((B,), 1.0 / B))
     after = [p.detach() for p in agent.critic.parameters()]
     for t0, t1, p in zip(before_t, agent.critic_target.parameters(), after):

@@ -1,10 +1,19 @@
-"""Agents: networks, ``act()`` and ``update(batch, weights) -> info``."""
+"""Agents: networks, ``act(obs, deterministic, step)`` and ``update(batch, weights) -> info``.
+
+``info`` holds scalar metrics plus per-sample ``td_error`` [n_critics, B], ``q`` (the
+predictions before the update) [n_critics, B] and ``target`` [B]. For DisCor an agent also
+offers ``make_error_model()``, ``propose_next_actions(next_obs)``,
+``update_error_target(target, online)``, ``n_critics``, ``gamma`` and ``q_lr``."""
 from __future__ import annotations
 
 
-def make_agent(cfg, spec, device):
+def make_agent(cfg, spec, device, trainer_cfg):
     if cfg.name == "sac":
         from discor_platform.agents.sac import SAC
 
         return SAC(cfg, spec, device)
+    if cfg.name == "dqn":
+        from discor_platform.agents.dqn import DQN
+
+        return DQN(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps)
     raise ValueError(f"unknown agent {cfg.name!r}")  # unreachable after config validation

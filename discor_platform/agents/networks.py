@@ -48,3 +48,58 @@ class EnsembleMLP(nn.Module):
         for layer in self.layers[:-1]:
             x = torch.relu(layer(x))
         return self.layers[-1](x)
+
+
+class StateActionEnsemble(nn.Module):
+    """n value heads on (s, a) for continuous actions: the twin critics, DisCor's error models."""
+
+    def __init__(self, n: int, obs_dim: int, act_dim: int, hidden: Sequence[int]):
+        super().__init__()
+        self.net = EnsembleMLP(n, obs_dim + act_dim, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([obs.flatten(1), action], dim=-1)).squeeze(-1)  # [n, B]
+
+
+class NatureCNN(nn.Module):
+    """The Nature-DQN torso (Mnih et al. 2015): uint8 frames [B, C, 84, 84] -> 3136 features."""
+
+    def __init__(self, in_channels: int):
+        super().__init__()
+        self.net = nn.Sequential(
+            nn.Conv2d(in_channels, 32, 8, stride=4), nn.ReLU(),
+            nn.Conv2d(32, 64, 4, stride=2), nn.ReLU(),
+            nn.Conv2d(64, 64, 3, stride=1), nn.ReLU(), nn.Flatten())
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.net(obs.float() / 255.0)
+
+
+class PerActionNet(nn.Module):
+    """s -> one value per discrete action: an MLP, or the Nature CNN then an MLP head for
+    image observations (3-D observation shapes)."""
+
+    def __init__(self, obs_shape, n_actions: int, hidden: Sequence[int]):
+        super().__init__()
+        if len(obs_shape) == 3:
+            self.torso = NatureCNN(obs_shape[0])
+            with torch.no_grad():
+                features = self.torso(torch.zeros(1, *obs_shape)).shape[1]
+        else:
+            self.torso = nn.Flatten()
+            features = int(torch.tensor(obs_shape).prod())
+        self.head = mlp(features, hidden, n_actions)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.head(self.torso(obs))  # [B, A]
+
+
+class ActionIndexed(nn.Module):
+    """Evaluate a per-action network at given actions: (s, a) -> [1, B], like a critic ensemble of one."""
+
+    def __init__(self, net: nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.net(obs).gather(1, action.long().view(-1, 1)).view(1, -1)

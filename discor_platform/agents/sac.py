@@ -11,7 +11,7 @@ import torch
 from torch import nn
 
 from discor_platform.agents import sac_losses as L
-from discor_platform.agents.networks import EnsembleMLP, mlp
+from discor_platform.agents.networks import StateActionEnsemble, mlp
 
 
 class TanhGaussianActor(nn.Module):
@@ -32,14 +32,17 @@ class TanhGaussianActor(nn.Module):
 
 class SAC:
     n_critics = 2
+    # DisCor's error target bootstraps from a fresh policy sample a''' ~ pi(.|s').
+    resample_error_actions = True
 
     def __init__(self, cfg, spec, device: torch.device):
         obs_dim, act_dim = int(np.prod(spec.obs_shape)), spec.action_dim
+        self.obs_dim, self.act_dim = obs_dim, act_dim
         self.cfg, self.device = cfg, device
-        self.gamma, self.tau = float(cfg.gamma), float(cfg.tau)
+        self.gamma, self.tau, self.q_lr = float(cfg.gamma), float(cfg.tau), float(cfg.critic_lr)
         hidden = list(cfg.hidden_sizes)
         self.actor = TanhGaussianActor(obs_dim, act_dim, hidden, cfg.log_std_min, cfg.log_std_max).to(device)
-        self.critic = EnsembleMLP(self.n_critics, obs_dim + act_dim, hidden, 1).to(device)
+        self.critic = StateActionEnsemble(self.n_critics, obs_dim, act_dim, hidden).to(device)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = torch.tensor(math.log(cfg.init_alpha), device=device, requires_grad=bool(cfg.learn_alpha))
         self.target_entropy = float(-act_dim if cfg.target_entropy is None else cfg.target_entropy)
@@ -49,10 +52,23 @@ class SAC:
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.alpha_lr) if cfg.learn_alpha else None
 
     def q_values(self, critic: nn.Module, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        return critic(torch.cat([obs, action], dim=-1)).squeeze(-1)  # [n_critics, B]
+        return critic(obs, action)  # [n_critics, B]
+
+    # ---- what DisCor asks of an agent ----
+    def make_error_model(self) -> nn.Module:
+        """One error model per critic: the critic's architecture plus one hidden layer."""
+        hidden = list(self.cfg.hidden_sizes)
+        return StateActionEnsemble(self.n_critics, self.obs_dim, self.act_dim, hidden + hidden[-1:])
 
     @torch.no_grad()
-    def act(self, obs: np.ndarray, deterministic: bool) -> np.ndarray:
+    def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
+        return self.actor.sample(next_obs.flatten(1))[0]
+
+    def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
+        L.polyak_(target.parameters(), online.parameters(), self.tau)
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
         obs_t = torch.as_tensor(obs, dtype=torch.float32, device=self.device).flatten(1)
         if deterministic:
             action = torch.tanh(self.actor(obs_t)[0])
@@ -69,7 +85,8 @@ class SAC:
         pi_action, log_prob = self.actor.sample(torch.cat([obs, next_obs]))
         with torch.no_grad():
             next_q = self.q_values(self.critic_target, next_obs, pi_action[B:].detach())
-            target = L.soft_target(batch["reward"], batch["terminated"], self.gamma, next_q, log_prob[B:].detach(), alpha)
+            target = L.soft_target(batch["reward"], batch["terminated"], batch["discount"], next_q,
+                                   log_prob[B:].detach(), alpha)
 
         q = self.q_values(self.critic, obs, action)
         critic_loss = L.weighted_bellman_loss(q, target, weights)

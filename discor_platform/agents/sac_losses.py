@@ -21,9 +21,10 @@ def tanh_gaussian_log_prob(u: torch.Tensor, mean: torch.Tensor, log_std: torch.T
     return (gauss - correction).sum(-1)
 
 
-def soft_target(reward, terminated, gamma: float, next_q: torch.Tensor, next_log_prob, alpha):
-    """y = r + gamma (1 - d) (min_i Qbar_i(s', a') - alpha log pi(a'|s')), next_q: [n_critics, B]."""
-    return reward + gamma * (1.0 - terminated) * (next_q.min(0).values - alpha * next_log_prob)
+def soft_target(reward, terminated, discount, next_q: torch.Tensor, next_log_prob, alpha):
+    """y = r + gamma (1 - d) (min_i Qbar_i(s', a') - alpha log pi(a'|s')), next_q: [n_critics, B].
+    ``discount`` is gamma, or gamma^k per sample for n-step returns."""
+    return reward + discount * (1.0 - terminated) * (next_q.min(0).values - alpha * next_log_prob)
 
 
 def weighted_bellman_loss(q: torch.Tensor, target: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:

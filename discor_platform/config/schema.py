@@ -24,6 +24,38 @@ class UniformWeightingConfig(WeightingConfig):
 
 
 @dataclass
+class PERConfig(WeightingConfig):
+    """Prioritized replay (Schaul et al. 2015), proportional variant."""
+    name: str = "per"
+    alpha: float = 0.6            # priority = (|delta| + eps)^alpha
+    beta0: float = 0.4            # importance-weight exponent at the start
+    anneal_beta: bool = True      # beta0 -> 1 linearly; false keeps beta = beta0 (Dopamine)
+    # Env steps over which beta reaches 1; None: the whole run (trainer.total_steps).
+    beta_anneal_steps: Optional[int] = None
+    eps: float = 1e-6
+    # Twin critics: one priority from the mean (or max) of their |delta|.
+    critic_reduce: str = "mean"
+
+
+@dataclass
+class DisCorConfig(WeightingConfig):
+    """DisCor (Kumar et al. 2020, Algorithm 3): weights exp(-gamma (1-d) Delta_bar(s', a') / tau)."""
+    name: str = "discor"
+    tau_init: float = 10.0
+    # EMA rate of tau towards the batch mean of Delta(s, a); the paper uses the
+    # target-update rate, 0.005.
+    tau_rate: float = 0.005
+    fixed_tau: bool = False       # ablation: keep tau = tau_init (the paper: worse)
+    use_online_error_model: bool = False  # ablation: Delta instead of Delta_bar in the weights
+    uniform_warmup_updates: int = 0       # uniform weights for the first N learning steps
+    output: str = "linear"        # linear | softplus | relu: the error model's output transform
+    # None: the Q-function's learning rate (App. H.2).
+    lr: Optional[float] = None
+    # With n-step returns, bootstrap the error with gamma^n (power) or plain gamma.
+    nstep_discount: str = "power"
+
+
+@dataclass
 class AlgoConfig:
     name: str = MISSING
     gamma: float = 0.99
@@ -31,6 +63,8 @@ class AlgoConfig:
     # Hidden layer widths shared by the actor and the critics.
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
     replay_size: int = 1_000_000
+    # n-step returns: targets sum n discounted rewards and bootstrap with gamma^n.
+    n_step: int = 1
     weighting: Any = MISSING
 
 
@@ -47,6 +81,30 @@ class SACConfig(AlgoConfig):
     target_entropy: Optional[float] = None
     log_std_min: float = -20.0
     log_std_max: float = 2.0
+
+
+@dataclass
+class DQNConfig(AlgoConfig):
+    """DQN with the Dopamine Nature-DQN defaults (an MLP for vector observations)."""
+    name: str = "dqn"
+    batch_size: int = 32
+    hidden_sizes: List[int] = field(default_factory=lambda: [512])
+    optimizer: str = "rmsprop"    # rmsprop (Dopamine: centred, decay 0.95, eps 1e-5) | adam
+    lr: float = 2.5e-4            # the paper's "0.0025" is a typo for 0.00025
+    rms_decay: float = 0.95
+    rms_eps: float = 1e-5
+    adam_eps: float = 1.5e-4
+    huber: bool = True            # Huber (delta 1) loss; false: squared error
+    double: bool = False
+    # Hard copy of the target every this many gradient updates (Dopamine: 8000 agent
+    # steps at one update per 4 steps = 2000 updates).
+    target_update_period: int = 2000
+    eps_start: float = 1.0
+    eps_end: float = 0.01
+    eps_decay_steps: int = 250_000  # env steps after the warm-up
+    eval_eps: float = 0.001
+    # > 0: soft (entropy-regularised) targets and a Boltzmann policy at this temperature.
+    soft_temperature: float = 0.0
 
 
 @dataclass
@@ -71,7 +129,8 @@ class EnvConfig:
 class TrainerConfig:
     total_steps: int = 100_000        # environment steps, summed over env.num_envs
     warmup_steps: int = 5_000         # uniform-random actions before learning starts
-    updates_per_step: int = 1         # gradient steps per environment step
+    # Gradient steps per environment step; fractions space them out (DQN: 0.25).
+    updates_per_step: float = 1.0
     eval_every: int = 10_000
     eval_episodes: int = 10
     checkpoint_every: int = 10_000
@@ -104,8 +163,8 @@ class RunConfig:
     logger: LoggerConfig = MISSING
 
 
-ALGO_SCHEMAS = {"sac": SACConfig}
-WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig}
+ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig}
+WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig}
 
 
 def register() -> None:

@@ -47,6 +47,7 @@ def check_ranges(cfg: DictConfig) -> None:
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
     for key in ("warmup_steps", "updates_per_step"):
         _require(t[key] >= 0, f"trainer.{key} must be >= 0, got {t[key]}")
+    _require(a.n_step >= 1, f"algo.n_step must be >= 1, got {a.n_step}")
     _require(a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}")
     _require(len(a.hidden_sizes) >= 1 and all(h >= 1 for h in a.hidden_sizes),
              f"algo.hidden_sizes must be a non-empty list of positive widths, got {list(a.hidden_sizes)}")
@@ -55,17 +56,43 @@ def check_ranges(cfg: DictConfig) -> None:
              f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
     if "tau" in a:
         _require(0.0 < a.tau <= 1.0, f"algo.tau must be in (0, 1], got {a.tau}")
-    for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha"):
+    for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
+    if "optimizer" in a:
+        _require(a.optimizer in ("rmsprop", "adam"), f"algo.optimizer={a.optimizer!r}; valid choices: rmsprop, adam")
+        for key in ("eps_start", "eps_end", "eval_eps"):
+            _require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
+        _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+    check_weighting(a.weighting)
     _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
     _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
              f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
 
 
+def check_weighting(w) -> None:
+    if w.name == "per":
+        _require(w.alpha >= 0, f"algo.weighting.alpha must be >= 0, got {w.alpha}")
+        _require(0.0 <= w.beta0 <= 1.0, f"algo.weighting.beta0 must be in [0, 1], got {w.beta0}")
+        _require(w.eps > 0, f"algo.weighting.eps must be > 0, got {w.eps}")
+        _require(w.critic_reduce in ("mean", "max"),
+                 f"algo.weighting.critic_reduce={w.critic_reduce!r}; valid choices: mean, max")
+        _require(w.beta_anneal_steps is None or w.beta_anneal_steps >= 1,
+                 f"algo.weighting.beta_anneal_steps must be >= 1 or null, got {w.beta_anneal_steps}")
+    if w.name == "discor":
+        _require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
+        _require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
+        _require(w.output in ("linear", "softplus", "relu"),
+                 f"algo.weighting.output={w.output!r}; valid choices: linear, softplus, relu")
+        _require(w.nstep_discount in ("power", "plain"),
+                 f"algo.weighting.nstep_discount={w.nstep_discount!r}; valid choices: power, plain")
+        _require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
+        _require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
+
+
 # Which action spaces each algorithm can act in.
-ALGO_ACTION_TYPES = {"sac": ("continuous",)}
+ALGO_ACTION_TYPES = {"sac": ("continuous",), "dqn": ("discrete",)}
 
 
 def check_compatible(cfg: DictConfig) -> None:

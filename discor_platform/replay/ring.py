@@ -9,28 +9,31 @@ import torch
 
 
 class ReplayBuffer:
-    FIELDS = ("obs", "action", "reward", "next_obs", "terminated")
+    FIELDS = ("obs", "action", "reward", "next_obs", "terminated", "discount")
 
-    def __init__(self, capacity: int, obs_shape: Tuple[int, ...], action_shape: Tuple[int, ...], action_dtype=np.float32):
+    def __init__(self, capacity: int, obs_shape: Tuple[int, ...], action_shape: Tuple[int, ...],
+                 action_dtype=np.float32, obs_dtype=np.float32):
         self.capacity = int(capacity)
-        self.obs = np.zeros((capacity, *obs_shape), np.float32)
-        self.next_obs = np.zeros((capacity, *obs_shape), np.float32)
+        self.obs = np.zeros((capacity, *obs_shape), obs_dtype)
+        self.next_obs = np.zeros((capacity, *obs_shape), obs_dtype)
         self.action = np.zeros((capacity, *action_shape), action_dtype)
         self.reward = np.zeros(capacity, np.float32)
         # 1 only for a true terminal: a time-limit truncation still bootstraps.
         self.terminated = np.zeros(capacity, np.float32)
+        # gamma^k of the bootstrap (k = the rewards summed: 1 unless n-step returns).
+        self.discount = np.zeros(capacity, np.float32)
         self.ptr = 0
         self.size = 0
 
     def __len__(self) -> int:
         return self.size
 
-    def add(self, obs, action, reward, next_obs, terminated) -> np.ndarray:
-        """Add a batch of transitions (one per env); returns their indices."""
+    def add(self, obs, action, reward, next_obs, terminated, discount) -> np.ndarray:
+        """Add a batch of transitions; returns their indices."""
         n = len(reward)
         idx = (self.ptr + np.arange(n)) % self.capacity
         self.obs[idx], self.action[idx], self.reward[idx] = obs, action, reward
-        self.next_obs[idx], self.terminated[idx] = next_obs, terminated
+        self.next_obs[idx], self.terminated[idx], self.discount[idx] = next_obs, terminated, discount
         self.ptr = int((self.ptr + n) % self.capacity)
         self.size = int(min(self.size + n, self.capacity))
         return idx

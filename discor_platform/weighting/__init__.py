@@ -1,12 +1,41 @@
-"""Training distributions. Protocol: ``sample(replay, batch_size, rng) -> indices``,
-``weights(batch, agent) -> [B] or [n_critics, B]`` (summing to 1 over the batch),
-``observe(indices, agent_info)`` after each learning step, ``state_dict``/``load_state_dict``."""
+"""Training distributions: which transitions a learning step sees, and with what weight.
+
+Protocol (the trainer calls them in this order each learning step):
+  ``on_add(indices)``                      after transitions enter the replay
+  ``sample(replay, batch_size, rng, step) -> indices``
+  ``weights(indices, batch, agent) -> [B] or [n_critics, B]``   (uniform: all 1/B)
+  ``observe(indices, batch, agent_info, agent) -> metrics``      after ``agent.update``
+  ``state_dict()`` / ``load_state_dict()``  for checkpoints
+"""
 from __future__ import annotations
 
+from typing import Dict
 
-def make_weighting(cfg):
+import torch
+
+
+def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device):
     if cfg.name == "uniform":
         from discor_platform.weighting.uniform import Uniform
 
-        return Uniform(cfg)
+        return Uniform()
+    if cfg.name == "per":
+        from discor_platform.weighting.per import PER
+
+        return PER(cfg, replay_capacity, total_steps)
+    if cfg.name == "discor":
+        from discor_platform.weighting.discor import DisCor
+
+        return DisCor(cfg, agent, device)
     raise ValueError(f"unknown weighting {cfg.name!r}")  # unreachable after config validation
+
+
+@torch.no_grad()
+def weight_stats(weights: torch.Tensor) -> Dict[str, torch.Tensor]:
+    """Effective sample size as a fraction of the batch, (sum w)^2 / (B sum w^2), and the
+    largest weight relative to uniform (max w / mean w); averaged over critics."""
+    w = weights if weights.dim() == 2 else weights[None]
+    B = w.shape[1]
+    ess = w.sum(1) ** 2 / (w.pow(2).sum(1) * B)
+    max_rel = w.max(1).values / w.mean(1)
+    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean()}

@@ -8,18 +8,19 @@ import torch
 
 
 class Uniform:
-    def __init__(self, cfg):
-        self.cfg = cfg
+    def on_add(self, idx: np.ndarray) -> None:
+        pass
 
-    def sample(self, replay, batch_size: int, rng: np.random.Generator) -> np.ndarray:
+    def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
         return rng.integers(0, len(replay), size=batch_size)
 
-    def weights(self, batch: Dict[str, torch.Tensor], agent) -> torch.Tensor:
+    def weights(self, idx, batch, agent) -> torch.Tensor:
         n = batch["reward"].shape[0]
         return torch.full((n,), 1.0 / n, device=batch["reward"].device)
 
-    def observe(self, indices: np.ndarray, info: Dict[str, torch.Tensor]) -> None:
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
         """Uniform replay learns nothing from the TD errors."""
+        return {}
 
     def state_dict(self) -> dict:
         return {}

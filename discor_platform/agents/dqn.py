@@ -1,0 +1,115 @@
+"""DQN (Mnih et al. 2015) with Dopamine's defaults; options: double DQN, n-step returns
+(through the replay's per-sample discount), soft (entropy-regularised) targets.
+``update(batch, weights)`` knows nothing of how the weights were chosen."""
+from __future__ import annotations
+
+import copy
+from typing import Dict
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from discor_platform.agents.networks import ActionIndexed, PerActionNet
+
+
+def dqn_target(reward, terminated, discount, next_q_target, temperature: float = 0.0, next_q_online=None):
+    """y = r + gamma^k (1 - d) V(s'): V = max_a Qbar (or Qbar at argmax_a Q for double DQN,
+    or the soft value T logsumexp(Qbar / T) for temperature T > 0)."""
+    if temperature > 0:
+        value = temperature * torch.logsumexp(next_q_target / temperature, dim=1)
+    elif next_q_online is not None:
+        value = next_q_target.gather(1, next_q_online.argmax(1, keepdim=True)).squeeze(1)
+    else:
+        value = next_q_target.max(1).values
+    return reward + discount * (1.0 - terminated) * value
+
+
+def weighted_td_loss(q, target, weights, huber: bool):
+    """sum_b w_b l(Q(s_b, a_b) - y_b), l = Huber (delta 1) or the squared error."""
+    per_sample = F.smooth_l1_loss(q, target, reduction="none", beta=1.0) if huber else (q - target) ** 2
+    return (weights * per_sample).sum()
+
+
+class DQN:
+    n_critics = 1
+    # DisCor's error target reuses the weights' next action, argmax_a Qbar(s', a).
+    resample_error_actions = False
+
+    def __init__(self, cfg, spec, device: torch.device, warmup_steps: int = 0):
+        self.cfg, self.device, self.spec = cfg, device, spec
+        self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
+        self.n_actions = spec.action_dim
+        self.warmup_steps = int(warmup_steps)
+        self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
+        self.q_target = copy.deepcopy(self.q).requires_grad_(False)
+        if cfg.optimizer == "rmsprop":
+            self.opt = torch.optim.RMSprop(self.q.parameters(), lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
+                                           centered=True, foreach=True)
+        else:
+            self.opt = torch.optim.Adam(self.q.parameters(), lr=cfg.lr, eps=cfg.adam_eps, foreach=True)
+        self.updates = 0
+        self._copied = False
+
+    def epsilon(self, step: int) -> float:
+        """1 during the warm-up, then linear to eps_end over eps_decay_steps (Dopamine)."""
+        frac = min(1.0, max(0.0, (step - self.warmup_steps) / max(1, self.cfg.eps_decay_steps)))
+        return self.cfg.eps_start + frac * (self.cfg.eps_end - self.cfg.eps_start)
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
+        obs_t = torch.as_tensor(obs, device=self.device)
+        q = self.q(obs_t)
+        temperature = self.cfg.soft_temperature
+        if temperature > 0 and not deterministic:
+            return torch.distributions.Categorical(logits=q / temperature).sample().cpu().numpy()
+        greedy = q.argmax(1)
+        eps = self.cfg.eval_eps if deterministic else self.epsilon(step)
+        explore = torch.rand(len(greedy), device=self.device) < eps
+        random = torch.randint(0, self.n_actions, greedy.shape, device=self.device)
+        return torch.where(explore, random, greedy).cpu().numpy()
+
+    # ---- what DisCor asks of an agent ----
+    def make_error_model(self) -> nn.Module:
+        """Delta(s, .) per action with its own torso: the Q network plus one hidden layer."""
+        hidden = list(self.cfg.hidden_sizes)
+        return ActionIndexed(PerActionNet(self.spec.obs_shape, self.n_actions, hidden + hidden[-1:]))
+
+    @torch.no_grad()
+    def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
+        return self.q_target(next_obs).argmax(1)
+
+    def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
+        if self._copied:  # the error target is copied together with the Q target
+            target.load_state_dict(online.state_dict())
+
+    def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
+        obs, action, next_obs = batch["obs"], batch["action"].long(), batch["next_obs"]
+        with torch.no_grad():
+            next_online = self.q(next_obs) if self.cfg.double else None
+            target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
+                                self.cfg.soft_temperature, next_online)
+        q = self.q(obs).gather(1, action.view(-1, 1)).squeeze(1)
+        loss = weighted_td_loss(q, target, weights.reshape(-1), self.cfg.huber)
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        self.opt.step()
+        self.updates += 1
+        self._copied = self.updates % self.cfg.target_update_period == 0
+        if self._copied:
+            self.q_target.load_state_dict(self.q.state_dict())
+        td = (q - target).detach()
+        return {"q_loss": loss.detach(), "q_mean": q.detach().mean(), "target_mean": target.mean(),
+                "abs_td_mean": td.abs().mean(), "td_error": td[None], "q": q.detach()[None], "target": target}
+
+    def state_dict(self) -> dict:
+        return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(), "opt": self.opt.state_dict(),
+                "updates": self.updates}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.q.load_state_dict(state["q"])
+        self.q_target.load_state_dict(state["q_target"])
+        self.opt.load_state_dict(state["opt"])
+        self.updates = int(state["updates"])
+        self._copied = False
