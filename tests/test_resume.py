@@ -149,3 +149,32 @@ def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
     assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
     assert _train_rows(run) == _train_rows(ref)
     _assert_same_tree(_final(run)[1]["agent"], _final(ref)[1]["agent"])
+
+
+DQN_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1600", "trainer.eval_every=400",
+                   "trainer.checkpoint_every=100", "trainer.warmup_steps=100", "trainer.updates_per_step=0.5",
+                   "trainer.eval_episodes=2", "algo.target_update_period=50", "algo.n_step=3", "env.num_envs=2",
+                   "algo.eps_decay_steps=500", "seed=3"]
+
+
+@pytest.mark.parametrize("args", [ARGS + ["algo=per_sac"], DQN_ARGS], ids=["per_sac", "discor_dqn_nstep"])
+def test_weighting_state_resumes_exactly(tmp_path, args):
+    """Priorities and beta (PER); error models, their targets and optimiser, temperatures (DisCor);
+    n-step queues and fractional update schedules."""
+    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
+    ref_cwd.mkdir(), cwd.mkdir()
+    cli(args, ref_cwd)
+    proc = _start(cwd, args)
+    _wait_for_checkpoint(cwd, proc)
+    time.sleep(random.uniform(0.0, 1.5))
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
+    proc.kill()
+    proc.communicate()
+    assert "resuming" in cli(args, cwd).stdout
+    (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
+    assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
+    assert _train_rows(run) == _train_rows(ref)
+    state, ref_state = _final(run)[1], _final(ref)[1]
+    assert ref_state["weighting"], "the weighting has state to restore"
+    for key in ("agent", "weighting", "replay"):
+        _assert_same_tree(state[key], ref_state[key], key)

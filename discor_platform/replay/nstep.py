@@ -30,7 +30,8 @@ class NStepAdder:
     def push(self, env: int, obs, action, reward, next_obs, terminated, truncated) -> Tuple[np.ndarray, ...] | None:
         """Feed one step of one env; returns the batch of finished transitions (or None)."""
         q, out = self.queues[env], []
-        q.append((obs, action, float(reward)))
+        # Copies: callers may pass views into arrays they later overwrite.
+        q.append((np.array(obs, copy=True), np.array(action, copy=True), float(reward)))
         if terminated or truncated:
             while q:
                 out.append(self._emit(q, next_obs, bool(terminated)))
