@@ -171,3 +171,25 @@ def test_real_agents_supply_error_models_one_layer_deeper():
     cerr = cnn.make_error_model()
     assert cerr.net.torso is not cnn.q.torso  # its own torso, not shared with Q
     assert cerr(torch.zeros(2, 4, 84, 84, dtype=torch.uint8), torch.tensor([0, 5])).shape == (1, 2)
+
+
+class ResamplingAgent(FakeAgent):
+    """SAC-style: the error target uses a second, independent next-action sample a3."""
+    resample_error_actions = True
+    calls = 0
+
+    def propose_next_actions(self, next_obs):
+        n = next_obs.shape[0] // 2  # called once on [s'; s'] for a'' and a3 together
+        self.calls += 1
+        return torch.cat([torch.full((n, 1), 0.5), torch.full((n, 1), 1.5)])
+
+
+def test_error_target_uses_a_fresh_action_sample_when_the_agent_resamples():
+    d, agent = _discor(), ResamplingAgent()
+    w = d.weights(None, _batch(), agent)
+    assert w[0].tolist() == pytest.approx(_softmax([-0.135, -0.225, 0.0]), abs=1e-6)  # a'' = 0.5
+    info = {"q": torch.tensor([[1.0, 2.0, 3.0], [0.0, 5.0, 1.0]]), "target": torch.tensor([2.0, 2.0, 2.0])}
+    out = d.observe(None, _batch(), info, agent)
+    # a3 = 1.5: t_1 = (1, 0, 1) + 0.9 (1-d) (2.5, 3.5, .) = (3.25, 3.15, 1)
+    assert out["discor_target_error_mean1"].item() == pytest.approx((3.25 + 3.15 + 1) / 3, abs=1e-6)
+    assert agent.calls == 1

@@ -2,12 +2,13 @@
 
 Per learning step, for each critic i and its own error model Delta_i:
   weights   w_i = softmax_batch( -(1-d) gamma Delta_bar_i(s', a'') / tau_i )       (no grad)
-  target    t_i = |Q_i(s, a) - y| + (1-d) gamma Delta_bar_i(s', a''')  with Q_i before the step
+  target    t_i = |Q_i(s, a) - y| + (1-d) gamma Delta_bar_i(s', a3)   with Q_i before the step
   loss      mean_b (Delta_i(s, a) - t_i)^2, Adam at the Q learning rate
   tau_i  <- (1 - eta) tau_i + eta mean_b Delta_i(s, a)                  (before the optimiser step)
   Delta_bar_i follows Delta_i by the agent's own target rule (Polyak for SAC, hard copy for DQN).
-The agent supplies the next actions (a policy sample for SAC, argmax of the target Q for DQN),
-the error model's architecture and the target rule; nothing here knows which agent it serves.
+a'' and a3 are next actions proposed by the agent: two independent policy samples (SAC) or
+both argmax_a Qbar(s', a) (DQN). The agent also supplies the error model's architecture;
+nothing here knows which agent it serves.
 """
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ class DisCor:
         self.tau = torch.full((agent.n_critics,), float(cfg.tau_init), device=device)
         self.output = _OUTPUT[cfg.output]
         self.learning_steps = 0
-        self._next_action = None
+        self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
 
     def on_add(self, idx: np.ndarray) -> None:
         """The training distribution is a re-weighting of uniform replay: nothing to track."""
@@ -48,39 +49,42 @@ class DisCor:
 
     @torch.no_grad()
     def weights(self, idx, batch, agent) -> torch.Tensor:
-        self._next_action = agent.propose_next_actions(batch["next_obs"])
-        n = batch["reward"].shape[0]
+        next_obs, n = batch["next_obs"], batch["reward"].shape[0]
+        # Delta_bar at (s', a'') for the weights and at (s', a3) for the error target, in one
+        # batched pass. Delta_bar does not change before observe() uses it, so this is exact.
+        if agent.resample_error_actions:
+            both = torch.cat([next_obs, next_obs])
+            actions = agent.propose_next_actions(both)
+            deltas = self._delta(self.error_target, both, actions)
+            delta_weights, self._delta_next_target = deltas[:, :n], deltas[:, n:]
+            actions = actions[:n]
+        else:
+            actions = agent.propose_next_actions(next_obs)
+            delta_weights = self._delta_next_target = self._delta(self.error_target, next_obs, actions)
         if self.learning_steps < self.cfg.uniform_warmup_updates:
             return torch.full((len(self.tau), n), 1.0 / n, device=self.tau.device)
-        model = self.error_model if self.cfg.use_online_error_model else self.error_target
-        delta_next = self._delta(model, batch["next_obs"], self._next_action)
-        exponent = -self._bootstrap(batch, agent) * delta_next / self.tau[:, None]
+        if self.cfg.use_online_error_model:
+            delta_weights = self._delta(self.error_model, next_obs, actions)
+        exponent = -self._bootstrap(batch, agent) * delta_weights / self.tau[:, None]
         return torch.softmax(exponent, dim=1)  # over the batch, one distribution per critic
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
         with torch.no_grad():
-            next_action = agent.propose_next_actions(batch["next_obs"]) if agent.resample_error_actions \
-                else self._next_action
-            delta_next = self._delta(self.error_target, batch["next_obs"], next_action)
             bellman_error = (info["q"] - info["target"][None]).abs()  # Q_i before this step's update
-            error_target = bellman_error + self._bootstrap(batch, agent) * delta_next
+            error_target = bellman_error + self._bootstrap(batch, agent) * self._delta_next_target
         delta = self._delta(self.error_model, batch["obs"], batch["action"])
         per_critic_loss = ((delta - error_target) ** 2).mean(1)
         self.optimizer.zero_grad(set_to_none=True)
-        per_critic_loss.sum().backward()
+        per_critic_loss.sum().backward()  # the models share no parameters: each learns its own loss
         self.optimizer.step()
         delta_mean = delta.detach().mean(1)
         if not self.cfg.fixed_tau:
             self.tau.lerp_(delta_mean, self.cfg.tau_rate)
         agent.update_error_target(self.error_target, self.error_model)
         self.learning_steps += 1
-        out = {}
-        for i in range(len(self.tau)):
-            out[f"discor_tau{i + 1}"] = self.tau[i].clone()
-            out[f"discor_delta_mean{i + 1}"] = delta_mean[i]
-            out[f"discor_target_error_mean{i + 1}"] = error_target[i].mean()
-            out[f"discor_error_loss{i + 1}"] = per_critic_loss[i].detach()
-        return out
+        stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(1),
+                 "error_loss": per_critic_loss.detach()}
+        return {f"discor_{k}{i + 1}": v[i] for k, v in stats.items() for i in range(len(self.tau))}
 
     def state_dict(self) -> dict:
         return {"error_model": self.error_model.state_dict(), "error_target": self.error_target.state_dict(),

@@ -28,7 +28,8 @@ class SumTree:
         nodes = self.leaf0 + idx
         self.tree[nodes] = priority
         for _ in range(self.depth):
-            nodes = np.unique(nodes >> 1)
+            # A parent listed twice is written twice with the same sum: no dedup needed.
+            nodes = nodes >> 1
             self.tree[nodes] = self.tree[2 * nodes] + self.tree[2 * nodes + 1]
 
     def find(self, mass: np.ndarray) -> np.ndarray:
