@@ -102,3 +102,12 @@ def test_run_dir_is_a_function_of_the_configuration(workdir):
     assert a == b != base  # order does not matter, the overrides do
     # Settings that cannot change results do not fork the run directory.
     assert run_dir_name(ch, ["trainer.progress_bar=false", "threads=1", "logger=wandb"], 3) == base
+
+
+@pytest.mark.parametrize("algo,base,weighting", [("per_sac", "sac", "per"), ("discor_sac", "sac", "discor"),
+                                                 ("per_dqn", "dqn", "per"), ("discor_dqn", "dqn", "discor")])
+def test_named_algos_equal_base_algo_with_weighting(algo, base, weighting):
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        named = compose("config", overrides=[f"algo={algo}"]).algo
+        combined = compose("config", overrides=[f"algo={base}", f"algo/weighting={weighting}"]).algo
+    assert named == combined and named.weighting.name == weighting

@@ -59,7 +59,8 @@ class DQN:
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
-        obs_t = torch.as_tensor(obs, device=self.device)
+        obs = np.asarray(obs)
+        obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=self.device)
         q = self.q(obs_t)
         temperature = self.cfg.soft_temperature
         if temperature > 0 and not deterministic:

@@ -1,0 +1,127 @@
+"""Statistics over seeds (the unit of replication; evaluation episodes are already
+averaged inside a run): means with percentile-bootstrap CIs, IQM, and rliable's
+stratified-bootstrap aggregates across tasks."""
+from __future__ import annotations
+
+from typing import Dict, Optional
+
+import numpy as np
+import pandas as pd
+
+CI = 0.95
+BOOTSTRAP_REPS = 2000
+BOOTSTRAP_SEED = 0
+
+
+def bootstrap_ci(values: np.ndarray, reps: int = BOOTSTRAP_REPS, seed: int = BOOTSTRAP_SEED, stat=np.mean):
+    """Percentile bootstrap CI of ``stat`` over seeds; a single seed gives a zero-width interval."""
+    values = np.asarray(values, float)
+    if len(values) < 2:
+        return float(values.mean()), float(values.mean())
+    rng = np.random.default_rng(seed)
+    resamples = values[rng.integers(0, len(values), size=(reps, len(values)))]
+    stats = stat(resamples, axis=1)
+    lo, hi = np.quantile(stats, [(1 - CI) / 2, 1 - (1 - CI) / 2])
+    return float(lo), float(hi)
+
+
+def iqm(values: np.ndarray, axis=None) -> np.ndarray:
+    """Interquartile mean: the mean of the middle 50% (scipy's 25%-trimmed mean, as rliable)."""
+    from scipy.stats import trim_mean
+
+    return trim_mean(np.asarray(values, float), 0.25, axis=axis)
+
+
+def metric_of(table: pd.DataFrame) -> str:
+    """Success rate where every row defines it (MetaWorld), otherwise return."""
+    rate = pd.to_numeric(table["success_rate"], errors="coerce")
+    return "success_rate" if len(table) and rate.notna().all() else "return_mean"
+
+
+def per_run_curve(table: pd.DataFrame, metric: str) -> pd.DataFrame:
+    """One value per (run, step): the mean over a multi-task run's tasks."""
+    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
+    keys = ["env", "config", "config_id", "seed", "step"]
+    return t.groupby(keys, as_index=False)["value"].mean()
+
+
+def learning_curves(table: pd.DataFrame, metric: str) -> pd.DataFrame:
+    runs = per_run_curve(table, metric)
+    rows = []
+    for (env, _, config, step), g in runs.groupby(["env", "config_id", "config", "step"]):
+        lo, hi = bootstrap_ci(g["value"].to_numpy())
+        rows.append({"env": env, "config": config, "step": step, "mean": g["value"].mean(), "ci_low": lo,
+                     "ci_high": hi, "n_seeds": g["seed"].nunique()})
+    return pd.DataFrame(rows)
+
+
+def final_scores(table: pd.DataFrame, metric: str) -> pd.DataFrame:
+    """Each run's value at its last evaluation (partial runs: their last row, marked)."""
+    runs = per_run_curve(table, metric)
+    last = runs.sort_values("step").groupby(["env", "config", "config_id", "seed"], as_index=False).last()
+    status = table.groupby(["config_id", "seed"])["status"].first().rename("status").reset_index()
+    return last.merge(status, on=["config_id", "seed"], how="left")
+
+
+def summary(final: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for (env, _, config), g in final.groupby(["env", "config_id", "config"]):
+        v = g["value"].to_numpy()
+        lo, hi = bootstrap_ci(v)
+        rows.append({"env": env, "config": config, "n_seeds": len(v), "mean": v.mean(), "ci_low": lo, "ci_high": hi,
+                     "iqm": float(iqm(v)), "final_step_min": int(g["step"].min()),
+                     "partial_runs": int((g["status"] != "finished").sum())})
+    return pd.DataFrame(rows)
+
+
+def summary_markdown(s: pd.DataFrame, metric: str) -> str:
+    lines = [f"| env | configuration | n | final {metric} (mean [95% CI]) | IQM |", "|---|---|---|---|---|"]
+    for r in s.itertuples():
+        partial = f" ({r.partial_runs} partial)" if r.partial_runs else ""
+        lines.append(f"| {r.env} | {r.config} | {r.n_seeds}{partial} | {r.mean:.3g} [{r.ci_low:.3g}, {r.ci_high:.3g}] "
+                     f"| {r.iqm:.3g} |")
+    return "\n".join(lines) + "\n"
+
+
+def score_matrices(final: pd.DataFrame) -> Optional[Dict[str, np.ndarray]]:
+    """rliable's input: per algorithm a [runs x tasks] matrix of normalised final scores.
+    Scores are min-max normalised per task over every run of that task (returns of
+    different tasks are not comparable otherwise); runs are truncated to the smallest
+    seed count so every matrix is rectangular. None if fewer than two tasks or algorithms."""
+    envs, configs = sorted(final["env"].unique()), sorted(final["config"].unique())
+    if len(configs) < 2:
+        return None
+    out = {}
+    for config in configs:
+        cols = []
+        for env in envs:
+            g = final[(final["config"] == config) & (final["env"] == env)]
+            if g.empty:
+                return None
+            all_env = final[final["env"] == env]["value"]
+            span = all_env.max() - all_env.min()
+            cols.append(((g.sort_values("seed")["value"] - all_env.min()) / (span if span > 0 else 1.0)).to_numpy())
+        n = min(len(c) for c in cols)
+        out[config] = np.stack([c[:n] for c in cols], axis=1)
+    n = min(m.shape[0] for m in out.values())
+    return {k: v[:n] for k, v in out.items()} if n >= 1 else None
+
+
+def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = BOOTSTRAP_REPS):
+    """IQM and mean with stratified bootstrap CIs, and the probability of improvement of
+    each DisCor configuration over every other one."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    fn = lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])  # noqa: E731
+    point, interval = rly.get_interval_estimates(matrices, fn, reps=reps, random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    pairs = {}
+    for a in (k for k in matrices if k.startswith("discor")):
+        for b in matrices:
+            if b != a:
+                pairs[f"{a},{b}"] = (matrices[a], matrices[b])
+    poi = None
+    if pairs:
+        poi = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=max(200, reps // 4),
+                                         random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    return point, interval, poi

@@ -1,0 +1,139 @@
+"""Collect run directories into tidy tables. Never crashes on a bad run: it is listed
+with the reason and skipped."""
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional
+
+import pandas as pd
+from omegaconf import OmegaConf
+
+# A run whose files have not changed for this long while it says "running" is stale.
+STALE_AFTER_S = 30 * 60
+EVAL_COLUMNS = ["step", "task", "episodes", "return_mean", "return_std", "success_rate"]
+
+
+@dataclass
+class Run:
+    path: Path
+    info: dict
+    config: dict            # the identity of the run's configuration (seed and reporting knobs removed)
+    config_id: str          # runs pooled over seeds share it
+    status: str             # running | finished | failed | stale
+    eval: pd.DataFrame
+    train: Optional[pd.DataFrame] = None
+    label: Dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class Skipped:
+    path: Path
+    reason: str
+
+
+def find_run_dirs(paths: Iterable[Path]) -> List[Path]:
+    found = set()
+    for p in map(Path, paths):
+        if (p / "run.json").is_file():
+            found.add(p.resolve())
+        elif p.is_dir():
+            found.update(r.parent.resolve() for r in p.rglob("run.json"))
+    return sorted(found)
+
+
+def _identity(cfg: dict) -> dict:
+    from discor_platform.rundir import identity
+
+    ident = identity(OmegaConf.create(cfg))
+    ident.pop("seed", None)
+    return ident
+
+
+def _status(path: Path, info: dict) -> str:
+    status = info.get("status", "running")
+    if status == "running":
+        newest = max((p.stat().st_mtime for p in path.iterdir() if p.is_file()), default=0.0)
+        if time.time() - newest > STALE_AFTER_S:
+            return "stale"
+    return status
+
+
+def load_run(path: Path) -> Run:
+    info = json.loads((path / "run.json").read_text())
+    cfg_path = path / ".hydra" / "config.yaml"
+    if not cfg_path.is_file():
+        raise ValueError("no .hydra/config.yaml")
+    cfg = OmegaConf.to_container(OmegaConf.load(cfg_path), resolve=True)
+    ident = _identity(cfg)
+    config_id = hashlib.sha1(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:10]
+    eval_path = path / "eval.csv"
+    if not eval_path.is_file() or eval_path.stat().st_size == 0:
+        raise ValueError("no eval.csv yet")
+    ev = pd.read_csv(eval_path)
+    missing = set(EVAL_COLUMNS) - set(ev.columns)
+    if missing:
+        raise ValueError(f"eval.csv lacks columns {sorted(missing)}")
+    train = pd.read_csv(path / "train.csv") if (path / "train.csv").is_file() and (path / "train.csv").stat().st_size else None
+    label = {"experiment": str(cfg.get("experiment") or "default"), "suite": str(cfg["env"]["suite"]),
+             "env": str(info.get("env") or cfg["env"]["name"]), "algo": str(info.get("algo") or cfg["algo"]["name"]),
+             "weighting": str(cfg["algo"]["weighting"]["name"]), "seed": str(cfg["seed"])}
+    return Run(path, info, ident, config_id, _status(path, info), ev, train, label)
+
+
+def collect(paths: Iterable[Path]):
+    runs, skipped = [], []
+    for path in find_run_dirs(paths):
+        try:
+            runs.append(load_run(path))
+        except Exception as err:  # a damaged or half-written run must not stop the report
+            skipped.append(Skipped(path, f"{type(err).__name__}: {err}"))
+    return runs, skipped
+
+
+def config_names(runs: List[Run]) -> Dict[str, str]:
+    """A readable, unique name per configuration: the algo, plus what differs from the
+    other configurations of the same env and algo (those are never pooled)."""
+    by_pair: Dict[tuple, Dict[str, dict]] = {}
+    for r in runs:
+        by_pair.setdefault((r.label["env"], r.label["algo"]), {})[r.config_id] = r.config
+    names = {}
+    for (env, algo), configs in by_pair.items():
+        keys = sorted({k for c in configs.values() for k in c})
+        varying = [k for k in keys if len({json.dumps(c.get(k), default=str) for c in configs.values()}) > 1]
+        for cid, c in configs.items():
+            shown = ", ".join(f"{k}={c.get(k)}" for k in varying[:3])
+            if len(varying) > 3:
+                shown += f", ... #{cid[:6]}"
+            names[cid] = f"{algo} [{shown}]" if shown else algo
+    return names
+
+
+def tidy_eval(runs: List[Run]) -> pd.DataFrame:
+    names = config_names(runs)
+    frames = []
+    for r in runs:
+        ev = r.eval[EVAL_COLUMNS].copy()
+        for k, v in r.label.items():
+            ev[k] = v
+        ev["seed"] = int(r.label["seed"])
+        ev["config_id"], ev["config"], ev["status"], ev["run_dir"] = r.config_id, names[r.config_id], r.status, str(r.path)
+        frames.append(ev)
+    cols = ["experiment", "suite", "env", "config", "algo", "weighting", "seed", "task", "step", "episodes",
+            "return_mean", "return_std", "success_rate", "status", "config_id", "run_dir"]
+    return pd.concat(frames, ignore_index=True)[cols] if frames else pd.DataFrame(columns=cols)
+
+
+def tidy_train(runs: List[Run]) -> pd.DataFrame:
+    names = config_names(runs)
+    frames = []
+    for r in runs:
+        if r.train is None:
+            continue
+        tr = r.train.copy()
+        tr["env"], tr["config"], tr["seed"], tr["config_id"] = r.label["env"], names[r.config_id], int(r.label["seed"]), r.config_id
+        frames.append(tr)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()

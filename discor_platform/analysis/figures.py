@@ -1,0 +1,118 @@
+"""Paper-style figures, each a function of the tidy tables; PNG and SVG side by side.
+Every legend says how many seeds a line pools."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Dict, List
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text)[:80]
+
+
+def _save(fig, out: Path, name: str) -> List[str]:
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for ext in ("png", "svg"):
+        fig.savefig(out / f"{name}.{ext}", dpi=110, bbox_inches="tight")
+        files.append(f"{name}.{ext}")
+    plt.close(fig)
+    return files
+
+
+def learning_curves(curves: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
+    """One figure per environment: mean over seeds with a 95% bootstrap band."""
+    figs = {}
+    for env, g in curves.groupby("env"):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for config, c in g.groupby("config"):
+            c = c.sort_values("step")
+            n = int(c["n_seeds"].max())
+            ax.plot(c["step"], c["mean"], label=f"{config} (n={n})")
+            ax.fill_between(c["step"], c["ci_low"], c["ci_high"], alpha=0.2)
+        ax.set(xlabel="environment steps", ylabel=metric.replace("_", " "), title=f"{env}: mean and 95% CI over seeds")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        figs[env] = _save(fig, out, f"curve_{_slug(env)}")[0]
+    return figs
+
+
+def final_bars(summary: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
+    figs = {}
+    for env, g in summary.groupby("env"):
+        fig, ax = plt.subplots(figsize=(max(4, 1.2 * len(g)), 3.5))
+        x = np.arange(len(g))
+        err = np.stack([g["mean"] - g["ci_low"], g["ci_high"] - g["mean"]])
+        ax.bar(x, g["mean"], yerr=err, capsize=4, color="tab:blue", alpha=0.8)
+        ax.set_xticks(x, [f"{c}\n(n={n})" for c, n in zip(g["config"], g["n_seeds"])], fontsize=8)
+        ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{env}: final value, 95% CI")
+        ax.grid(axis="y", alpha=0.3)
+        figs[env] = _save(fig, out, f"final_{_slug(env)}")[0]
+    return figs
+
+
+def aggregate_intervals(point, interval, n_runs: int, n_tasks: int, out: Path) -> str:
+    from rliable import plot_utils
+
+    names = sorted(point)
+    fig, axes = plot_utils.plot_interval_estimates(point, interval, metric_names=["IQM", "Mean"], algorithms=names,
+                                                   xlabel="normalised score", subfigure_width=3.4, row_height=0.6)
+    fig.suptitle(f"aggregate over {n_tasks} task(s), {n_runs} seeds each (stratified bootstrap 95% CI)", fontsize=9, y=1.08)
+    return _save(fig, out, "aggregate_iqm_mean")[0]
+
+
+def probability_of_improvement(poi, out: Path) -> str:
+    point, interval = poi
+    pairs = sorted(point)
+    fig, ax = plt.subplots(figsize=(6, 0.5 + 0.45 * len(pairs)))
+    for i, pair in enumerate(pairs):
+        lo, hi = interval[pair][:, 0] if interval[pair].ndim == 2 else interval[pair]
+        ax.plot([lo, hi], [i, i], lw=6, alpha=0.5, color="tab:green")
+        ax.plot(point[pair], i, "k|", ms=14)
+    ax.set_yticks(range(len(pairs)), [p.replace(",", " > ") for p in pairs], fontsize=8)
+    ax.axvline(0.5, ls="--", color="grey")
+    ax.set(xlim=(0, 1), xlabel="P(X > Y)", title="probability of improvement (95% CI)")
+    return _save(fig, out, "probability_of_improvement")[0]
+
+
+def performance_profiles(matrices, out: Path) -> str:
+    from rliable import library as rly
+    from rliable import plot_utils
+
+    taus = np.linspace(0.0, 1.0, 41)
+    profiles, cis = rly.create_performance_profile(matrices, taus)
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    plot_utils.plot_performance_profiles(profiles, taus, performance_profile_cis=cis, ax=ax,
+                                         xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$")
+    ax.legend(fontsize=8)
+    return _save(fig, out, "performance_profiles")[0]
+
+
+def discor_diagnostics(train: pd.DataFrame, out: Path) -> Dict[str, str]:
+    """Temperature and effective sample size over training, per environment."""
+    figs = {}
+    if train.empty or "discor_tau1" not in train:
+        return figs
+    d = train[train["discor_tau1"].notna()]
+    for env, g in d.groupby("env"):
+        fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+        for config, c in g.groupby("config"):
+            m = c.groupby("step")[["discor_tau1", "weight_ess"]].mean()
+            n = c["seed"].nunique()
+            axes[0].plot(m.index, m["discor_tau1"], label=f"{config} (n={n})")
+            axes[1].plot(m.index, m["weight_ess"], label=f"{config} (n={n})")
+        axes[0].set(xlabel="environment steps", ylabel="temperature tau (error model 1)", title=f"{env}: DisCor tau")
+        axes[1].set(xlabel="environment steps", ylabel="ESS / batch", title="effective sample size of the weights")
+        for ax in axes:
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+        figs[env] = _save(fig, out, f"discor_{_slug(env)}")[0]
+    return figs

@@ -1,0 +1,98 @@
+"""``python -m discor_platform.report <run or sweep dirs...> [--out results/<name>]``:
+collect every run below the paths, aggregate over seeds, write the tidy tables, summary
+tables, figures and the offline dashboard ``index.html``."""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+from discor_platform.analysis import aggregate as agg
+from discor_platform.analysis import dashboard, figures
+from discor_platform.analysis.collect import collect, config_names, tidy_eval, tidy_train
+
+
+def _differs(runs) -> dict:
+    """Per run, the identity keys that differ between configurations of the same env/algo."""
+    groups = {}
+    for r in runs:
+        groups.setdefault((r.label["env"], r.label["algo"]), []).append(r)
+    out = {}
+    for rs in groups.values():
+        keys = sorted({k for r in rs for k in r.config})
+        varying = [k for k in keys if len({json.dumps(r.config.get(k), default=str) for r in rs}) > 1]
+        for r in rs:
+            out[str(r.path)] = {k: r.config.get(k) for k in varying}
+    return out
+
+
+def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False) -> Path:
+    runs, skipped = collect(paths)
+    out = Path(out)
+    fig_dir = out / "figures"
+    shutil.rmtree(fig_dir, ignore_errors=True)  # idempotent: figures of vanished runs go too
+    out.mkdir(parents=True, exist_ok=True)
+    table = tidy_eval(runs)
+    table.to_csv(out / "evaluations.csv", index=False)
+    train = tidy_train(runs)
+    figs, summary_md, finals = [], "no finished evaluations yet\n", {}
+    metric = agg.metric_of(table)
+    if not table.empty:
+        curves = agg.learning_curves(table, metric)
+        final = agg.final_scores(table, metric)
+        summ = agg.summary(final)
+        summ.to_csv(out / "summary.csv", index=False)
+        summary_md = agg.summary_markdown(summ, metric)
+        (out / "summary.md").write_text(summary_md)
+        finals = {(r.config_id, int(r.seed)): r.value for r in final.itertuples()}
+        suite_of = {r.label["env"]: r.label["suite"] for r in runs}
+        for env, f in figures.learning_curves(curves, metric, fig_dir).items():
+            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: learning curves"})
+        for env, f in figures.final_bars(summ, metric, fig_dir).items():
+            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric}"})
+        for env, f in figures.discor_diagnostics(train, fig_dir).items():
+            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: DisCor temperature and ESS"})
+        matrices = agg.score_matrices(final)
+        if matrices:
+            point, interval, poi = agg.rliable_aggregates(matrices)
+            n_runs, n_tasks = next(iter(matrices.values())).shape
+            figs.append({"file": figures.aggregate_intervals(point, interval, n_runs, n_tasks, fig_dir),
+                         "caption": "IQM and mean of min-max normalised final scores across tasks"})
+            figs.append({"file": figures.performance_profiles(matrices, fig_dir), "caption": "performance profiles"})
+            if poi:
+                figs.append({"file": figures.probability_of_improvement(poi, fig_dir),
+                             "caption": "probability of improvement of DisCor"})
+    names, differs = config_names(runs), _differs(runs)
+    rows = []
+    for r in runs:
+        last = r.eval["step"].max()
+        value = finals.get((r.config_id, int(r.label["seed"])))
+        rows.append({**r.label, "path": r.path, "status": r.status, "config_name": names[r.config_id],
+                     "config": r.config, "last_step": int(last), "differs": differs[str(r.path)],
+                     "final": "" if value is None else f"{value:.4g}"})
+    index = dashboard.write(out, rows, figs, [{"path": s.path, "reason": s.reason} for s in skipped], summary_md,
+                            title or f"discor_platform results: {out.name}")
+    if not quiet:
+        print(f"discor_platform.report: {len(runs)} runs, {len(skipped)} skipped -> {index}")
+    return index
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m discor_platform.report", description=__doc__.split("\n\n")[0])
+    p.add_argument("paths", nargs="+", type=Path, help="run directories or folders holding them")
+    p.add_argument("--out", type=Path, default=Path("results") / "report", help="output folder (default results/report)")
+    p.add_argument("--title")
+    a = p.parse_args(argv)
+    missing = [str(x) for x in a.paths if not x.exists()]
+    if missing:
+        print(f"discor_platform.report: error: no such path: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    report(a.paths, a.out, a.title)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
