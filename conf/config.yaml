@@ -16,6 +16,10 @@ deterministic: true
 hydra:
   job:
     chdir: false
+  callbacks:
+    # A sweep ends with the report (tables, figures, dashboard) of its own runs.
+    report:
+      _target_: discor_platform.analysis.callback.ReportOnMultirunEnd
   # The platform writes .hydra/ itself, after checking that the run directory belongs
   # to this configuration: Hydra's own copy would overwrite a finished run's record.
   output_subdir: null

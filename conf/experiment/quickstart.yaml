@@ -1,5 +1,7 @@
 # @package _global_
-# The README's first command: a short SAC run on Pendulum (about two minutes on 2 CPU cores).
+# The README's first command: SAC trained with uniform replay, PER and DisCor on Pendulum,
+# 3 seeds each (9 runs of 6000 env steps, about 5 minutes on 2 CPU cores), then the report:
+# results/sweeps/<time>/report/index.html. Pick single runs with e.g. algo=sac seed=0.
 defaults:
   - override /env: pendulum
   - override /algo: sac
@@ -14,3 +16,10 @@ trainer:
   log_every: 500
 algo:
   hidden_sizes: [128, 128]
+
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      algo: sac,per_sac,discor_sac
+      seed: 0,1,2

@@ -65,7 +65,7 @@ def aggregate_intervals(point, interval, n_runs: int, n_tasks: int, out: Path) -
     names = sorted(point)
     fig, axes = plot_utils.plot_interval_estimates(point, interval, metric_names=["IQM", "Mean"], algorithms=names,
                                                    xlabel="normalised score", subfigure_width=3.4, row_height=0.6)
-    fig.suptitle(f"aggregate over {n_tasks} task(s), {n_runs} seeds each (stratified bootstrap 95% CI)", fontsize=9, y=1.08)
+    fig.suptitle(f"aggregate over {n_tasks} task(s), {n_runs} seeds each (stratified bootstrap 95% CI)", fontsize=9, y=1.2)
     return _save(fig, out, "aggregate_iqm_mean")[0]
 
 

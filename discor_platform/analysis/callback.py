@@ -1,0 +1,38 @@
+"""Hydra callback: every multirun sweep ends with the report of its own runs, written to
+``<sweep dir>/report/index.html``. Jobs record their run directory in
+``<sweep dir>/runs.txt`` (a file, so jobs in other processes or on SLURM nodes count too)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from hydra.experimental.callback import Callback
+
+
+class ReportOnMultirunEnd(Callback):
+    def __init__(self, enabled: bool = True):
+        self.enabled = enabled
+        self.sweep_dir = None
+
+    def on_multirun_start(self, config: Any, **kwargs: Any) -> None:
+        self.sweep_dir = Path(str(config.hydra.sweep.dir)).resolve()
+
+    def on_job_start(self, config: Any, **kwargs: Any) -> None:
+        from hydra.core.hydra_config import HydraConfig
+
+        hc = HydraConfig.get()
+        if hc.mode is None or str(hc.mode) != "RunMode.MULTIRUN":
+            return
+        sweep_dir = Path(str(hc.sweep.dir)).resolve()
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        with open(sweep_dir / "runs.txt", "a") as f:
+            f.write(str(Path(hc.runtime.output_dir).resolve()) + "\n")
+
+    def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
+        if not self.enabled or self.sweep_dir is None or not (self.sweep_dir / "runs.txt").is_file():
+            return
+        from discor_platform.report import report
+
+        paths = sorted({Path(p) for p in (self.sweep_dir / "runs.txt").read_text().split() if Path(p, "run.json").is_file()})
+        if paths:
+            report(paths, self.sweep_dir / "report", title=f"sweep {self.sweep_dir.name}")

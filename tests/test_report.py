@@ -1,0 +1,128 @@
+"""The results pipeline on synthetic runs: statistics by hand, robustness, escaping, and the
+end-to-end path sweep -> report -> dashboard."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from conftest import TINY, cli
+from discor_platform.analysis import aggregate as agg
+from discor_platform.analysis.collect import collect, tidy_eval
+from discor_platform.report import report
+
+
+def make_run(root: Path, env="pendulum", algo="sac", seed=0, values=(0.0, 1.0), steps=None, status="finished",
+             lr=3e-4, suite="classic", success=None, episodes=5):
+    d = root / env / f"{algo}-{lr}" / f"seed{seed}"
+    (d / ".hydra").mkdir(parents=True)
+    cfg = {"seed": seed, "device": "cpu", "threads": 0, "deterministic": True, "experiment": "synthetic",
+           "algo": {"name": algo.replace("discor_", "").replace("per_", ""), "critic_lr": lr,
+                    "weighting": {"name": "discor" if "discor" in algo else "uniform"}},
+           "env": {"name": env, "suite": suite}, "trainer": {"total_steps": 100}, "logger": {"name": "csv"}}
+    (d / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    (d / "run.json").write_text(json.dumps({"status": status, "env": env, "algo": algo, "seed": seed}))
+    steps = steps or list(range(0, 10 * len(values), 10))
+    pd.DataFrame({"step": steps, "task": env, "episodes": episodes, "return_mean": values, "return_std": 0.0,
+                  "success_rate": "" if success is None else success}).to_csv(d / "eval.csv", index=False)
+    return d
+
+
+def test_seed_statistics_by_hand(tmp_path):
+    # final values over 10 seeds: nine 0s and one 10. Mean 1; the bootstrap mean is 10 k / 10
+    # with k ~ Binomial(10, 0.1): P(k<=2) = 0.930 < 0.975 <= P(k<=3) = 0.987, so the 95% CI is [0, 3].
+    for s in range(10):
+        make_run(tmp_path, seed=s, values=(-5.0, 10.0 if s == 9 else 0.0), episodes=1 + s)
+    runs, skipped = collect([tmp_path])
+    assert len(runs) == 10 and not skipped
+    table = tidy_eval(runs)
+    s = agg.summary(agg.final_scores(table, "return_mean"))
+    (row,) = s.itertuples()
+    assert row.n_seeds == 10 and row.mean == pytest.approx(1.0)  # seeds, not episodes, are the unit
+    assert (row.ci_low, row.ci_high) == (0.0, 3.0)
+    # IQM = 25%-trimmed mean: 2 of 10 cut at each end -> mean of six 0s
+    assert row.iqm == 0.0
+    assert agg.iqm(np.arange(1.0, 9.0)) == pytest.approx(4.5)  # middle four of 1..8: 3,4,5,6
+    assert agg.bootstrap_ci(np.array([2.0, 4.0])) == (2.0, 4.0)  # each extreme has probability 1/4
+    curves = agg.learning_curves(table, "return_mean")
+    assert curves[curves.step == 0]["mean"].item() == -5.0 and curves["n_seeds"].max() == 10
+
+
+def test_configs_differing_beyond_the_seed_are_never_pooled(tmp_path):
+    for s in range(3):
+        make_run(tmp_path, seed=s, values=(0.0, 1.0), lr=3e-4)
+        make_run(tmp_path, seed=s, values=(0.0, 5.0), lr=1e-3)
+    s = agg.summary(agg.final_scores(tidy_eval(collect([tmp_path])[0]), "return_mean"))
+    assert sorted(s["mean"]) == [1.0, 5.0] and set(s["n_seeds"]) == {3}
+    assert all("algo.critic_lr" in c for c in s["config"])
+
+
+def test_partial_corrupt_and_missing_runs(tmp_path):
+    make_run(tmp_path, seed=0, values=(0.0, 1.0, 2.0))
+    make_run(tmp_path, seed=1, values=(0.0, 3.0), status="running")  # killed or still running
+    bad = make_run(tmp_path, seed=2)
+    (bad / "run.json").write_text("{not json")
+    empty = make_run(tmp_path, seed=3)
+    (empty / "eval.csv").write_text("")
+    runs, skipped = collect([tmp_path])
+    assert sorted(int(r.label["seed"]) for r in runs) == [0, 1]
+    assert sorted(str(s.path.name) for s in skipped) == ["seed2", "seed3"]
+    assert any("JSONDecodeError" in s.reason for s in skipped) and any("eval.csv" in s.reason for s in skipped)
+    index = report([tmp_path], tmp_path / "out", quiet=True)
+    s = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert s["partial_runs"].item() == 1 and s["mean"].item() == pytest.approx(2.5)  # last rows: 2 and 3
+    page = index.read_text()
+    assert "seed2" in page and "JSONDecodeError" in page
+
+
+def test_every_run_string_is_escaped(tmp_path):
+    evil = "<script>alert(1)</script>"
+    make_run(tmp_path, env=evil, seed=0)
+    page = report([tmp_path], tmp_path / "out", quiet=True).read_text()
+    assert evil not in page and "&lt;script&gt;alert(1)&lt;/script&gt;" in page
+
+
+def test_report_is_idempotent_and_aggregates_across_tasks(tmp_path):
+    for env in ("a", "b"):
+        for s in range(3):
+            make_run(tmp_path, env=env, algo="sac", seed=s, values=(0.0, float(s)))
+            make_run(tmp_path, env=env, algo="discor_sac", seed=s, values=(0.0, float(s) + 1.0))
+    out = tmp_path / "out"
+    report([tmp_path], out, quiet=True)
+    first = sorted(p.name for p in (out / "figures").iterdir())
+    assert {"aggregate_iqm_mean.png", "probability_of_improvement.png", "performance_profiles.png"} <= set(first)
+    report([tmp_path], out, quiet=True)
+    assert sorted(p.name for p in (out / "figures").iterdir()) == first
+    md = (out / "summary.md").read_text()
+    assert "| a | discor_sac | 3 | 2 [1, 3] |" in md
+
+
+def test_sweep_ends_with_its_report(workdir):
+    cli(["-m", "algo=sac,discor_sac", "seed=0,1"] + TINY + ["trainer.total_steps=200", "trainer.eval_every=100"],
+        workdir)
+    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
+    page = index.read_text()
+    assert page.count('class="run"') == 4 and "discor_sac" in page
+    assert (index.parent / "figures" / "curve_pendulum.png").is_file()
+    table = pd.read_csv(index.parent / "evaluations.csv")
+    assert set(table["seed"]) == {0, 1} and set(table["config"]) == {"sac", "discor_sac"}
+
+
+def test_report_cli(workdir, tmp_path):
+    make_run(tmp_path / "runs", seed=0)
+    out = cli_report([str(tmp_path / "runs"), "--out", str(tmp_path / "rep")], workdir)
+    assert "1 runs, 0 skipped" in out and (tmp_path / "rep" / "index.html").is_file()
+    import subprocess
+    import sys
+    bad = subprocess.run([sys.executable, "-m", "discor_platform.report", "does/not/exist"], cwd=workdir,
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "no such path: does/not/exist" in bad.stderr
+
+
+def cli_report(args, cwd):
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "discor_platform.report", *args], cwd=cwd, capture_output=True,
+                          text=True, check=True).stdout
