@@ -43,7 +43,9 @@ def register_resolver() -> None:
         OmegaConf.register_new_resolver("discor_run_dir", run_dir_name)
 
 
-def identity(cfg: DictConfig) -> dict:
+def identity(cfg) -> dict:
+    """The flattened configuration minus the keys that cannot change results (a DictConfig
+    or the plain dict of a saved, resolved config.yaml)."""
     flat = {}
 
     def walk(node, prefix=""):
@@ -54,7 +56,7 @@ def identity(cfg: DictConfig) -> dict:
             elif _is_identity(key):
                 flat[key] = v
 
-    walk(OmegaConf.to_container(cfg, resolve=True))
+    walk(OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg)
     return flat
 
 

@@ -3,7 +3,9 @@
 - SAC on Pendulum, the quickstart preset (6000 env steps, 128x128): final evaluation
   returns of seeds 0-9: -169, -217, -124, -176, -207, -97, -124, -173, -122, -194
   (10 of 10 above the -400 threshold; a random policy scores about -1200 to -1500).
-- DisCor-SAC on Pendulum, the same budget: see DISCOR_SAC below.
+- DisCor-SAC on Pendulum, the same budget and threshold: seeds 0-9 ended at -169, -216,
+  -350, -172, -205, -97, -98, -173, -370, -778 (9 of 10; seed 9 had reached -431 at step
+  5000 and dipped: 5-episode evaluations of a 6000-step run are noisy).
 - DQN on CartPole, 10k env steps (DQN_CARTPOLE): the mean evaluation return over steps
   3000-10000 (DQN oscillates on CartPole, so one evaluation is a poor summary) for seeds
   0-9: 207, 214, 166, 195, 207, 175, 181, 169, 204, 142 (10 of 10 above the threshold

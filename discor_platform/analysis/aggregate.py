@@ -107,9 +107,10 @@ def score_matrices(final: pd.DataFrame) -> Optional[Dict[str, np.ndarray]]:
     return {k: v[:n] for k, v in out.items()} if n >= 1 else None
 
 
-def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = BOOTSTRAP_REPS):
+def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_reps: int = 200):
     """IQM and mean with stratified bootstrap CIs, and the probability of improvement of
-    each DisCor configuration over every other one."""
+    each DisCor configuration over every other one (its bootstrap is quadratic in the
+    seeds, hence fewer repetitions: the CI's ends move by about 0.01)."""
     from rliable import library as rly
     from rliable import metrics
 
@@ -122,6 +123,6 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = BOOTSTRAP_RE
                 pairs[f"{a},{b}"] = (matrices[a], matrices[b])
     poi = None
     if pairs:
-        poi = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=max(200, reps // 4),
+        poi = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=poi_reps,
                                          random_state=np.random.RandomState(BOOTSTRAP_SEED))
     return point, interval, poi

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Optional
 
 import pandas as pd
-from omegaconf import OmegaConf
+import yaml
 
 # A run whose files have not changed for this long while it says "running" is stale.
 STALE_AFTER_S = 30 * 60
@@ -48,7 +48,7 @@ def find_run_dirs(paths: Iterable[Path]) -> List[Path]:
 def _identity(cfg: dict) -> dict:
     from discor_platform.rundir import identity
 
-    ident = identity(OmegaConf.create(cfg))
+    ident = identity(cfg)
     ident.pop("seed", None)
     return ident
 
@@ -67,7 +67,7 @@ def load_run(path: Path) -> Run:
     cfg_path = path / ".hydra" / "config.yaml"
     if not cfg_path.is_file():
         raise ValueError("no .hydra/config.yaml")
-    cfg = OmegaConf.to_container(OmegaConf.load(cfg_path), resolve=True)
+    cfg = yaml.safe_load(cfg_path.read_text())  # saved resolved: plain YAML, fast to read
     ident = _identity(cfg)
     config_id = hashlib.sha1(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:10]
     eval_path = path / "eval.csv"
