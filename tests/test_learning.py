@@ -31,7 +31,7 @@ def _eval(workdir, args):
 
 
 def test_sac_learns_pendulum(workdir):
-    rows = _eval(workdir, ["experiment=quickstart", "seed=3"])
+    rows = _eval(workdir, ["experiment=quickstart", "algo=sac", "seed=3"])
     assert rows[-1][0] == 6000
     assert rows[-1][1] > -400.0, f"final evaluation return {rows[-1][1]:.1f} (first {rows[0][1]:.1f})"
 
