@@ -53,6 +53,8 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: learning curves"})
         for env, f in figures.final_bars(summ, metric, fig_dir).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric}"})
+        for env, f in figures.per_task_bars(table, metric, fig_dir).items():
+            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric} per task"})
         for env, f in figures.discor_diagnostics(train, fig_dir).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: DisCor temperature and ESS"})
         matrices = agg.score_matrices(final)

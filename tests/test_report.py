@@ -126,3 +126,17 @@ def cli_report(args, cwd):
     import sys
     return subprocess.run([sys.executable, "-m", "discor_platform.report", *args], cwd=cwd, capture_output=True,
                           text=True, check=True).stdout
+
+
+def test_multi_task_runs_get_per_task_bars_and_a_task_mean_curve(tmp_path):
+    for s in range(2):
+        d = make_run(tmp_path, env="mt2", algo="sac", seed=s, values=(0.0, 1.0), suite="metaworld")
+        pd.DataFrame({"step": [0, 0, 10, 10], "task": ["reach", "push", "reach", "push"], "episodes": 3,
+                      "return_mean": [0.0, 0.0, 4.0, 2.0 + s], "return_std": 0.0,
+                      "success_rate": [0.0, 0.0, 1.0, 0.5]}).to_csv(d / "eval.csv", index=False)
+    out = tmp_path / "out"
+    report([tmp_path], out, quiet=True)
+    assert (out / "figures" / "tasks_mt2.png").is_file()
+    s = pd.read_csv(out / "summary.csv")
+    # success rate is defined on every row: the metric; per run the mean over tasks: 0.75
+    assert s["mean"].item() == pytest.approx(0.75)

@@ -116,3 +116,32 @@ def discor_diagnostics(train: pd.DataFrame, out: Path) -> Dict[str, str]:
             ax.legend(fontsize=7)
         figs[env] = _save(fig, out, f"discor_{_slug(env)}")[0]
     return figs
+
+
+def per_task_bars(table: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
+    """Multi-task environments (MT10/MT50): final value per task and configuration, mean
+    over seeds with 95% bootstrap CIs."""
+    from discor_platform.analysis.aggregate import bootstrap_ci
+
+    figs = {}
+    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
+    for env, g in t.groupby("env"):
+        if g["task"].nunique() < 2:
+            continue
+        last = g.sort_values("step").groupby(["config_id", "config", "seed", "task"], as_index=False).last()
+        configs, tasks = sorted(last["config"].unique()), sorted(last["task"].unique())
+        fig, ax = plt.subplots(figsize=(max(6, 0.5 * len(tasks) * len(configs)), 3.8))
+        width = 0.8 / len(configs)
+        for j, config in enumerate(configs):
+            c = last[last["config"] == config]
+            stats = [(c[c["task"] == task]["value"].to_numpy()) for task in tasks]
+            means = [v.mean() if len(v) else np.nan for v in stats]
+            cis = [bootstrap_ci(v) if len(v) else (np.nan, np.nan) for v in stats]
+            err = np.array([[m - lo for m, (lo, _) in zip(means, cis)], [hi - m for m, (_, hi) in zip(means, cis)]])
+            n = c["seed"].nunique()
+            ax.bar(np.arange(len(tasks)) + j * width, means, width, yerr=err, capsize=2, label=f"{config} (n={n})")
+        ax.set_xticks(np.arange(len(tasks)) + 0.4 - width / 2, tasks, rotation=60, ha="right", fontsize=7)
+        ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{env}: per task, 95% CI over seeds")
+        ax.legend(fontsize=7)
+        figs[env] = _save(fig, out, f"tasks_{_slug(env)}")[0]
+    return figs
