@@ -29,7 +29,8 @@ def _differs(runs) -> dict:
     return out
 
 
-def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False) -> Path:
+def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False,
+           nontrivial: float = 0.0) -> Path:
     runs, skipped = collect(paths)
     out = Path(out)
     fig_dir = out / "figures"
@@ -44,6 +45,9 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         curves = agg.learning_curves(table, metric)
         final = agg.final_scores(table, metric)
         summ = agg.summary(final)
+        counts = agg.nontrivial_tasks(table, metric, nontrivial)
+        if not counts.empty:
+            summ = summ.merge(counts, on=["env", "config"], how="left")
         summ.to_csv(out / "summary.csv", index=False)
         summary_md = agg.summary_markdown(summ, metric)
         (out / "summary.md").write_text(summary_md)
@@ -87,12 +91,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("paths", nargs="+", type=Path, help="run directories or folders holding them")
     p.add_argument("--out", type=Path, default=Path("results") / "report", help="output folder (default results/report)")
     p.add_argument("--title")
+    p.add_argument("--nontrivial", type=float, default=0.0,
+                   help="multi-task envs: count tasks whose mean final value exceeds this (default 0: any success)")
     a = p.parse_args(argv)
     missing = [str(x) for x in a.paths if not x.exists()]
     if missing:
         print(f"discor_platform.report: error: no such path: {', '.join(missing)}", file=sys.stderr)
         return 2
-    report(a.paths, a.out, a.title)
+    report(a.paths, a.out, a.title, nontrivial=a.nontrivial)
     return 0
 
 

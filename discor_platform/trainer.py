@@ -123,7 +123,7 @@ class Trainer:
             weights = self.weighting.weights(idx, batch, self.agent)
             info = self.agent.update(batch, weights)
             info.update(self.weighting.observe(idx, batch, info, self.agent))
-            info.update(weight_stats(weights))
+            info.update(weight_stats(weights, info["td_error"]))
             for k, v in info.items():
                 if v.dim() == 0:
                     self._metrics[k].append(v)

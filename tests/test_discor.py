@@ -193,3 +193,18 @@ def test_error_target_uses_a_fresh_action_sample_when_the_agent_resamples():
     # a3 = 1.5: t_1 = (1, 0, 1) + 0.9 (1-d) (2.5, 3.5, .) = (3.25, 3.15, 1)
     assert out["discor_target_error_mean1"].item() == pytest.approx((3.25 + 3.15 + 1) / 3, abs=1e-6)
     assert agent.calls == 1
+
+
+def test_weight_statistics_by_hand():
+    from discor_platform.weighting import weight_stats
+
+    w = torch.tensor([[0.5, 0.25, 0.25, 0.0]])
+    td = torch.tensor([[4.0, -2.0, 2.0, 0.0]])
+    out = weight_stats(w, td)
+    # ESS = 1 / (4 * (0.25 + 0.0625 + 0.0625)) = 2/3; max relative to the mean 0.5 / 0.25 = 2
+    assert out["weight_ess"].item() == pytest.approx(2 / 3)
+    assert out["weight_max"].item() == pytest.approx(2.0)
+    # |td| = (4, 2, 2, 0) is w * 8 exactly: correlation 1
+    assert out["weight_td_corr"].item() == pytest.approx(1.0)
+    uniform = weight_stats(torch.full((4,), 0.25), td)
+    assert uniform["weight_ess"].item() == pytest.approx(1.0) and uniform["weight_td_corr"].item() == 0.0

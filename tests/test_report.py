@@ -140,3 +140,6 @@ def test_multi_task_runs_get_per_task_bars_and_a_task_mean_curve(tmp_path):
     s = pd.read_csv(out / "summary.csv")
     # success rate is defined on every row: the metric; per run the mean over tasks: 0.75
     assert s["mean"].item() == pytest.approx(0.75)
+    assert s["tasks"].item() == 2 and s["tasks_nontrivial"].item() == 2
+    report([tmp_path], out, quiet=True, nontrivial=0.6)  # push's mean success 0.5 is below 0.6
+    assert pd.read_csv(out / "summary.csv")["tasks_nontrivial"].item() == 1

@@ -74,6 +74,18 @@ def summary(final: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def nontrivial_tasks(table: pd.DataFrame, metric: str, threshold: float) -> pd.DataFrame:
+    """Multi-task environments: per configuration, how many tasks have a mean final value
+    (over seeds) above ``threshold`` (the paper's "non-trivial return on 7/10 tasks")."""
+    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
+    last = t.sort_values("step").groupby(["env", "config_id", "config", "seed", "task"], as_index=False).last()
+    per_task = last.groupby(["env", "config_id", "config", "task"], as_index=False)["value"].mean()
+    multi = per_task.groupby("env")["task"].transform("nunique") > 1
+    counts = per_task[multi].assign(nontrivial=lambda d: d["value"] > threshold)
+    return counts.groupby(["env", "config"], as_index=False).agg(tasks=("task", "nunique"),
+                                                                   tasks_nontrivial=("nontrivial", "sum"))
+
+
 def summary_markdown(s: pd.DataFrame, metric: str) -> str:
     lines = [f"| env | configuration | n | final {metric} (mean [95% CI]) | IQM |", "|---|---|---|---|---|"]
     for r in s.itertuples():

@@ -97,20 +97,25 @@ def performance_profiles(matrices, out: Path) -> str:
 
 
 def discor_diagnostics(train: pd.DataFrame, out: Path) -> Dict[str, str]:
-    """Temperature and effective sample size over training, per environment."""
+    """Temperature, effective sample size, and the correlation of the weights with |TD
+    error| over training, per environment (mean over seeds)."""
     figs = {}
     if train.empty or "discor_tau1" not in train:
         return figs
     d = train[train["discor_tau1"].notna()]
+    cols = [c for c in ("discor_tau1", "weight_ess", "weight_td_corr") if c in d]
     for env, g in d.groupby("env"):
-        fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+        fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 3.2))
         for config, c in g.groupby("config"):
-            m = c.groupby("step")[["discor_tau1", "weight_ess"]].mean()
+            m = c.groupby("step")[cols].mean()
             n = c["seed"].nunique()
-            axes[0].plot(m.index, m["discor_tau1"], label=f"{config} (n={n})")
-            axes[1].plot(m.index, m["weight_ess"], label=f"{config} (n={n})")
-        axes[0].set(xlabel="environment steps", ylabel="temperature tau (error model 1)", title=f"{env}: DisCor tau")
-        axes[1].set(xlabel="environment steps", ylabel="ESS / batch", title="effective sample size of the weights")
+            for ax, col in zip(axes, cols):
+                ax.plot(m.index, m[col], label=f"{config} (n={n})")
+        labels = {"discor_tau1": ("temperature tau (error model 1)", f"{env}: DisCor tau"),
+                  "weight_ess": ("ESS / batch", "effective sample size of the weights"),
+                  "weight_td_corr": ("corr(w, |TD error|) in a batch", "weights against |TD error|")}
+        for ax, col in zip(axes, cols):
+            ax.set(xlabel="environment steps", ylabel=labels[col][0], title=labels[col][1])
         for ax in axes:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)

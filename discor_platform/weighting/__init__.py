@@ -31,11 +31,18 @@ def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device):
 
 
 @torch.no_grad()
-def weight_stats(weights: torch.Tensor) -> Dict[str, torch.Tensor]:
-    """Effective sample size as a fraction of the batch, (sum w)^2 / (B sum w^2), and the
-    largest weight relative to uniform (max w / mean w); averaged over critics."""
+def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, torch.Tensor]:
+    """Effective sample size as a fraction of the batch, (sum w)^2 / (B sum w^2); the
+    largest weight relative to uniform (max w / mean w); and the correlation across the
+    batch between the weights and |TD error| (0 when the weights are constant). Averaged
+    over critics; td_error: [n_critics, B]."""
     w = weights if weights.dim() == 2 else weights[None]
     B = w.shape[1]
     ess = w.sum(1) ** 2 / (w.pow(2).sum(1) * B)
     max_rel = w.max(1).values / w.mean(1)
-    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean()}
+    wc = w - w.mean(1, keepdim=True)
+    td = td_error.abs()
+    tc = td - td.mean(1, keepdim=True)
+    denom = (wc.norm(dim=1) * tc.norm(dim=1)).clamp_min(1e-12)
+    corr = (wc * tc).sum(1) / denom
+    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean(), "weight_td_corr": corr.mean()}
