@@ -1,6 +1,7 @@
 """``python -m discor_platform [overrides]``: compose, validate, build, run."""
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
@@ -36,6 +37,10 @@ def _job(cfg: DictConfig) -> None:
     except ConfigError as err:
         _fail(str(err))
     except RunInterrupted as stop:
+        # Under submitit the previous handler requeues the job (SIGUSR2) or logs (SIGTERM);
+        # the checkpoint is on disk, so the requeued job resumes exactly.
+        if callable(stop.previous_handler) and stop.previous_handler is not signal.default_int_handler:
+            stop.previous_handler(stop.signum, None)
         sys.exit(128 + stop.signum)
 
 

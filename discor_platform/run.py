@@ -34,12 +34,25 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
-def _seed_everything(cfg) -> None:
+def _threads(cfg, hydra_cfg) -> int:
+    """torch threads: the configured number, else this job's share of the cores (a SLURM
+    allocation, or cores // n_jobs for a parallel local sweep), else torch's default."""
+    if cfg.threads:
+        return int(cfg.threads)
+    if os.environ.get("SLURM_CPUS_PER_TASK"):
+        return int(os.environ["SLURM_CPUS_PER_TASK"])
+    n_jobs = hydra_cfg.launcher.get("n_jobs") if "launcher" in hydra_cfg else None
+    if n_jobs and int(n_jobs) > 0:
+        return max(1, (os.cpu_count() or 1) // int(n_jobs))
+    return 0
+
+
+def _seed_everything(cfg, threads: int) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed % 2**32)
     torch.manual_seed(cfg.seed)
-    if cfg.threads:
-        torch.set_num_threads(cfg.threads)
+    if threads:
+        torch.set_num_threads(threads)
     torch.use_deterministic_algorithms(bool(cfg.deterministic))
 
 
@@ -59,8 +72,24 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         rundir.save_hydra_files(run_dir, cfg, hydra_cfg)
     choices = dict(hydra_cfg.runtime.choices)
     info.start(cfg, choices)
+    try:
+        return _train(cfg, hydra_cfg, run_dir, info, choices)
+    except RunInterrupted as stop:
+        info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
+        print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
+              file=sys.stderr)
+        raise
+    except BaseException as err:
+        # A real failure (not a stop signal): recorded, and not retried by any launcher.
+        if not isinstance(err, KeyboardInterrupt):
+            info.update(status="failed", error=f"{type(err).__name__}: {err}",
+                        traceback=traceback.format_exc(limit=20), end_time=now())
+        raise
 
-    _seed_everything(cfg)
+
+def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:
+    _seed_everything(cfg, _threads(cfg, hydra_cfg))
+    info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
     train_envs = make_train_vector(cfg.env, cfg.seed)
     spec = spec_of(cfg.env, train_envs.envs[0])
@@ -98,16 +127,6 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         train_log.truncate_after(-1)
     try:
         trainer.run(resumed=restored is not None)
-    except RunInterrupted as stop:
-        info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
-        print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
-              file=sys.stderr)
-        raise
-    except BaseException as err:
-        if not isinstance(err, KeyboardInterrupt):
-            info.update(status="failed", error=f"{type(err).__name__}: {err}",
-                        traceback=traceback.format_exc(limit=20), end_time=now())
-        raise
     finally:
         for sink in sinks:
             sink.close()

@@ -20,9 +20,13 @@ from discor_platform.weighting import weight_stats
 
 
 class RunInterrupted(Exception):
-    def __init__(self, signum: int, step: int):
+    """A stop signal arrived; the checkpoint is written. ``previous_handler`` is the handler
+    that was installed before ours (submitit's requeue handler on SLURM), for the caller
+    to hand the signal on to."""
+
+    def __init__(self, signum: int, step: int, previous_handler=None):
         super().__init__(f"stopped by {signal.Signals(signum).name} at step {step}")
-        self.signum, self.step = signum, step
+        self.signum, self.step, self.previous_handler = signum, step, previous_handler
 
 
 def _due(prev: int, now: int, every: int) -> bool:
@@ -30,7 +34,8 @@ def _due(prev: int, now: int, every: int) -> bool:
 
 
 class Trainer:
-    STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGINT)
+    # SIGUSR1/SIGUSR2: the usual SLURM pre-emption and time-limit signals (submitit: USR2).
+    STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGUSR2, signal.SIGINT)
 
     def __init__(self, cfg, spec, agent, weighting, replay, train_envs, make_eval_env: Callable,
                  checkpointer, eval_log, train_log, extra_sinks=(), device=torch.device("cpu")):
@@ -264,7 +269,7 @@ class Trainer:
             while self.step < self.t.total_steps:
                 if self._stop_signal is not None:
                     self.checkpoint()
-                    raise RunInterrupted(self._stop_signal, self.step)
+                    raise RunInterrupted(self._stop_signal, self.step, old.get(self._stop_signal))
                 prev = self.step
                 self._collect()
                 self._learn(prev)

@@ -91,3 +91,16 @@ def test_local_sweep_writes_one_run_dir_per_seed(workdir):
     # Re-running the sweep resumes/skips each job instead of starting over.
     out = cli(["-m", "seed=0,1"] + TINY + ["trainer.total_steps=200"], workdir).stdout
     assert out.count("already finished") == 2
+
+
+def test_local_parallel_sweep_gives_each_job_its_share_of_the_cores(workdir):
+    import json
+    import os
+
+    pytest.importorskip("hydra_plugins.hydra_joblib_launcher", reason="the slurm extra is not installed")
+    cli(["-m", "hydra/launcher=local_parallel", "hydra.launcher.n_jobs=2", "seed=0,1"] + TINY[:2] +
+        ["trainer.total_steps=200"], workdir)
+    dirs = run_dirs(workdir)
+    assert len(dirs) == 2
+    share = max(1, (os.cpu_count() or 1) // 2)
+    assert all(json.loads((d / "run.json").read_text())["torch_threads"] == share for d in dirs)

@@ -69,6 +69,10 @@ class RunInfo:
             host=socket.gethostname(),
             platform=platform.platform(),
             slurm_job_id=os.environ.get("SLURM_JOB_ID"),
+            slurm_array_job_id=os.environ.get("SLURM_ARRAY_JOB_ID"),
+            slurm_array_task_id=os.environ.get("SLURM_ARRAY_TASK_ID"),
+            # SLURM counts the requeues of a job in SLURM_RESTART_COUNT.
+            slurm_restart_count=int(os.environ.get("SLURM_RESTART_COUNT", 0)) if "SLURM_JOB_ID" in os.environ else None,
             last_start=now(),
         )
         if first:

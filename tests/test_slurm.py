@@ -1,0 +1,88 @@
+"""Sweeps on a real one-node SLURM cluster through hydra's submitit launcher: a job array,
+pre-emption with exact resume, and a real failure reported as failed. `.ci/run` starts the
+cluster with ../shared/tools/local-slurm/start.sh; elsewhere these tests skip."""
+import glob
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import TINY, cli, run_dirs
+
+CONF = os.environ.get("SLURM_CONF") or os.path.join(os.environ.get("TMPDIR", "/tmp"), "local-slurm", "etc", "slurm.conf")
+
+
+def _cluster_up() -> bool:
+    if not shutil.which("sinfo") or not os.path.isfile(CONF):
+        return False
+    try:
+        out = subprocess.run(["sinfo", "-h", "-o", "%a"], capture_output=True, text=True, timeout=10,
+                             env=dict(os.environ, SLURM_CONF=CONF))
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return out.returncode == 0 and "up" in out.stdout
+
+
+pytestmark = pytest.mark.skipif(not _cluster_up(), reason="no SLURM cluster: run ../shared/tools/local-slurm/start.sh")
+pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="the slurm extra is not installed")
+
+SLURM = ["hydra/launcher=slurm", "hydra.launcher.partition=debug", "hydra.launcher.cpus_per_task=1",
+         "hydra.launcher.mem_gb=1", "hydra.launcher.timeout_min=60"]
+ENV = {"SLURM_CONF": CONF}
+
+
+def _sacct_states():
+    out = subprocess.run(["sacct", "-n", "-X", "-P", "--format=JobID,State"], capture_output=True, text=True,
+                         env=dict(os.environ, **ENV), check=True).stdout
+    return dict(line.split("|") for line in out.split())
+
+
+def test_sweep_runs_as_a_job_array_and_ends_with_its_report(workdir):
+    cli(["-m", *SLURM, "algo=sac,discor_sac", "seed=0,1"] + TINY + ["trainer.total_steps=200"], workdir, env=ENV)
+    dirs = run_dirs(workdir)
+    infos = [json.loads((d / "run.json").read_text()) for d in dirs]
+    assert len(dirs) == 4 and all(i["status"] == "finished" for i in infos)
+    arrays = {i["slurm_array_job_id"] for i in infos}
+    assert len(arrays) == 1 and sorted(i["slurm_array_task_id"] for i in infos) == ["0", "1", "2", "3"]
+    array, states = arrays.pop(), _sacct_states()
+    assert [states[f"{array}_{k}"] for k in range(4)] == ["COMPLETED"] * 4
+    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
+    assert index.read_text().count('class="run"') == 4
+
+
+def test_preempted_job_is_requeued_and_resumes_exactly(workdir, tmp_path):
+    args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500", "seed=4"]
+    launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args], cwd=workdir,
+                                env=dict(os.environ, **ENV), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    t0 = time.time()
+    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
+        assert time.time() - t0 < 120 and launcher.poll() is None, "the job never checkpointed"
+        time.sleep(0.3)
+    (run_dir,) = run_dirs(workdir)
+    job = json.loads((run_dir / "run.json").read_text())["slurm_job_id"]
+    subprocess.run(["scontrol", "requeue", job], env=dict(os.environ, **ENV), check=True)  # as a pre-emption does
+    out, _ = launcher.communicate(timeout=180)
+    assert launcher.returncode == 0, out[-3000:]
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "finished" and info["slurm_restart_count"] >= 1 and info["starts"] >= 2
+    assert info["interrupted"]["signal"] == "SIGTERM"
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    cli(args, ref)  # the same run, never interrupted, on this machine
+    (ref_dir,) = run_dirs(ref)
+    assert (run_dir / "eval.csv").read_text() == (ref_dir / "eval.csv").read_text()
+
+
+def test_a_failing_job_is_reported_failed_and_not_requeued(workdir):
+    # Passes validation, then cannot allocate its replay buffer: a real failure.
+    proc = cli(["-m", *SLURM] + TINY + ["algo.replay_size=100000000000000"], workdir, env=ENV, check=False)
+    assert proc.returncode != 0
+    (run_dir,) = run_dirs(workdir)
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "failed" and "MemoryError" in info["error"]
+    assert info["slurm_restart_count"] == 0 and info["starts"] == 1
