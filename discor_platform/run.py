@@ -1,7 +1,6 @@
 """One run: check the run directory, build the parts, hand them to the trainer."""
 from __future__ import annotations
 
-import logging
 import os
 import random
 import signal
@@ -17,15 +16,13 @@ from omegaconf import DictConfig, OmegaConf
 from discor_platform import rundir
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
-from discor_platform.config.validate import ConfigError, validate
+from discor_platform.config.validate import validate
 from discor_platform.envs import make_env, make_train_vector, spec_of
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.trainer import RunInterrupted, Trainer
 from discor_platform.weighting import make_weighting
-
-log = logging.getLogger("discor_platform")
 
 
 def _device(name: str) -> torch.device:

@@ -6,11 +6,11 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
-from conftest import TINY, cli
+from conftest import cli
 from discor_platform.__main__ import config_dir
 from discor_platform.config.precheck import group_options, user_groups
 from discor_platform.config.schema import register
-from discor_platform.config.validate import ConfigError, validate
+from discor_platform.config.validate import validate
 
 register()
 

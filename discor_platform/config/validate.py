@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 
-from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 
 class ConfigError(Exception):
