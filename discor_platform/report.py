@@ -12,7 +12,7 @@ from typing import List, Optional
 
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis import dashboard, figures
-from discor_platform.analysis.collect import collect, config_names, tidy_eval, tidy_train
+from discor_platform.analysis.collect import collect, config_names, extra_metrics, tidy_eval, tidy_train
 
 
 def _differs(runs) -> dict:
@@ -57,6 +57,17 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: learning curves"})
         for env, f in figures.final_bars(summ, metric, fig_dir).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric}"})
+        for extra in extra_metrics(runs):
+            e_curves = agg.learning_curves(table, extra)
+            e_summary = agg.summary(agg.final_scores(table, extra))
+            e_summary.to_csv(out / f"summary_{extra}.csv", index=False)
+            for env, f in figures.learning_curves(e_curves, extra, fig_dir, prefix=f"curve_{extra}").items():
+                figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: {extra}"})
+            for env, f in figures.final_bars(e_summary, extra, fig_dir, prefix=f"final_{extra}").items():
+                figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {extra}"})
+            if e_summary["env"].nunique() > 1:
+                figs.append({"file": figures.mean_over_envs_bars(e_summary, extra, fig_dir),
+                             "caption": f"final {extra}, mean over environments"})
         for env, f in figures.per_task_bars(table, metric, fig_dir).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric} per task"})
         for env, f in figures.discor_diagnostics(train, fig_dir).items():

@@ -143,3 +143,24 @@ def test_multi_task_runs_get_per_task_bars_and_a_task_mean_curve(tmp_path):
     assert s["tasks"].item() == 2 and s["tasks_nontrivial"].item() == 2
     report([tmp_path], out, quiet=True, nontrivial=0.6)  # push's mean success 0.5 is below 0.6
     assert pd.read_csv(out / "summary.csv")["tasks_nontrivial"].item() == 1
+
+
+def test_extra_eval_columns_are_plotted_without_special_cases(tmp_path):
+    """The tabular suite writes normalized_return / value_error columns; the report plots
+    them per environment and averages the final values over environments."""
+    for env, base in (("grid", 0.5), ("chain", 0.9)):
+        for algo, bonus in (("dqn", 0.0), ("discor_dqn", 0.1)):
+            for s in range(2):
+                d = make_run(tmp_path, env=env, algo=algo, seed=s, values=(0.0, 1.0), suite="tabular")
+                ev = pd.read_csv(d / "eval.csv")
+                ev["normalized_return"] = [0.0, base + bonus]
+                ev["value_error"] = [3.0, 1.0 - bonus]
+                ev.to_csv(d / "eval.csv", index=False)
+    out = tmp_path / "out"
+    report([tmp_path], out, quiet=True)
+    names = {p.name for p in (out / "figures").iterdir()}
+    assert {"curve_value_error_grid.png", "final_normalized_return_chain.png",
+            "final_normalized_return_mean_over_envs.png"} <= names
+    s = pd.read_csv(out / "summary_normalized_return.csv")
+    assert s[(s.env == "grid") & (s.config == "discor_dqn")]["mean"].item() == pytest.approx(0.6)
+    assert "value_error" in pd.read_csv(out / "evaluations.csv").columns

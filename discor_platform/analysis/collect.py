@@ -112,18 +112,30 @@ def config_names(runs: List[Run]) -> Dict[str, str]:
     return names
 
 
+def extra_metrics(runs: List[Run]) -> List[str]:
+    """Numeric eval.csv columns beyond the standard ones (e.g. the tabular suite's
+    normalized_return, value_error): plotted like the return, without special cases."""
+    extra = []
+    for r in runs:
+        for col in r.eval.columns:
+            if col not in EVAL_COLUMNS and col not in extra and pd.api.types.is_numeric_dtype(r.eval[col]):
+                extra.append(col)
+    return extra
+
+
 def tidy_eval(runs: List[Run]) -> pd.DataFrame:
     names = config_names(runs)
+    extra = extra_metrics(runs)
     frames = []
     for r in runs:
-        ev = r.eval[EVAL_COLUMNS].copy()
+        ev = r.eval.reindex(columns=EVAL_COLUMNS + extra).copy()
         for k, v in r.label.items():
             ev[k] = v
         ev["seed"] = int(r.label["seed"])
         ev["config_id"], ev["config"], ev["status"], ev["run_dir"] = r.config_id, names[r.config_id], r.status, str(r.path)
         frames.append(ev)
     cols = ["experiment", "suite", "env", "config", "algo", "weighting", "seed", "task", "step", "episodes",
-            "return_mean", "return_std", "success_rate", "status", "config_id", "run_dir"]
+            "return_mean", "return_std", "success_rate", *extra, "status", "config_id", "run_dir"]
     return pd.concat(frames, ignore_index=True)[cols] if frames else pd.DataFrame(columns=cols)
 
 

@@ -28,7 +28,7 @@ def _save(fig, out: Path, name: str) -> List[str]:
     return files
 
 
-def learning_curves(curves: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
+def learning_curves(curves: pd.DataFrame, metric: str, out: Path, prefix: str = "curve") -> Dict[str, str]:
     """One figure per environment: mean over seeds with a 95% bootstrap band."""
     figs = {}
     for env, g in curves.groupby("env"):
@@ -41,11 +41,11 @@ def learning_curves(curves: pd.DataFrame, metric: str, out: Path) -> Dict[str, s
         ax.set(xlabel="environment steps", ylabel=metric.replace("_", " "), title=f"{env}: mean and 95% CI over seeds")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        figs[env] = _save(fig, out, f"curve_{_slug(env)}")[0]
+        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}")[0]
     return figs
 
 
-def final_bars(summary: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
+def final_bars(summary: pd.DataFrame, metric: str, out: Path, prefix: str = "final") -> Dict[str, str]:
     figs = {}
     for env, g in summary.groupby("env"):
         fig, ax = plt.subplots(figsize=(max(4, 1.2 * len(g)), 3.5))
@@ -55,7 +55,7 @@ def final_bars(summary: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
         ax.set_xticks(x, [f"{c}\n(n={n})" for c, n in zip(g["config"], g["n_seeds"])], fontsize=8)
         ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{env}: final value, 95% CI")
         ax.grid(axis="y", alpha=0.3)
-        figs[env] = _save(fig, out, f"final_{_slug(env)}")[0]
+        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}")[0]
     return figs
 
 
@@ -150,3 +150,16 @@ def per_task_bars(table: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]
         ax.legend(fontsize=7)
         figs[env] = _save(fig, out, f"tasks_{_slug(env)}")[0]
     return figs
+
+
+def mean_over_envs_bars(summary: pd.DataFrame, metric: str, out: Path) -> str:
+    """The paper's "averaged over environments" bars (e.g. normalised return over the
+    tabular MDPs, Fig. 5): per configuration name, the mean over environments of the
+    per-environment means, with the spread of those means as whiskers."""
+    g = summary.groupby("config")["mean"].agg(["mean", "std", "count"]).reset_index()
+    fig, ax = plt.subplots(figsize=(max(4, 1.2 * len(g)), 3.5))
+    ax.bar(np.arange(len(g)), g["mean"], yerr=g["std"].fillna(0), capsize=4, color="tab:purple", alpha=0.8)
+    ax.set_xticks(np.arange(len(g)), [f"{c}\n({n} envs)" for c, n in zip(g["config"], g["count"])], fontsize=8)
+    ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{metric}: mean over environments (whiskers: std)")
+    ax.grid(axis="y", alpha=0.3)
+    return _save(fig, out, f"final_{_slug(metric)}_mean_over_envs")[0]
