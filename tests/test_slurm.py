@@ -55,7 +55,14 @@ def test_sweep_runs_as_a_job_array_and_ends_with_its_report(workdir):
     assert index.read_text().count('class="run"') == 4
 
 
-def test_preempted_job_is_requeued_and_resumes_exactly(workdir, tmp_path):
+# scontrol requeue: SLURM's pre-emption path (SIGTERM, then the job is queued again);
+# USR2: the time-limit warning submitit asks SLURM for, on which submitit requeues the job.
+INTERRUPTIONS = {"preemption": (["scontrol", "requeue"], "SIGTERM"),
+                 "time_limit_signal": (["scancel", "--signal=USR2"], "SIGUSR2")}
+
+
+@pytest.mark.parametrize("how", list(INTERRUPTIONS))
+def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, tmp_path, how):
     args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500", "seed=4"]
     launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args], cwd=workdir,
                                 env=dict(os.environ, **ENV), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -65,12 +72,13 @@ def test_preempted_job_is_requeued_and_resumes_exactly(workdir, tmp_path):
         time.sleep(0.3)
     (run_dir,) = run_dirs(workdir)
     job = json.loads((run_dir / "run.json").read_text())["slurm_job_id"]
-    subprocess.run(["scontrol", "requeue", job], env=dict(os.environ, **ENV), check=True)  # as a pre-emption does
+    command, signal_name = INTERRUPTIONS[how]
+    subprocess.run([*command, job], env=dict(os.environ, **ENV), check=True)
     out, _ = launcher.communicate(timeout=180)
     assert launcher.returncode == 0, out[-3000:]
     info = json.loads((run_dir / "run.json").read_text())
     assert info["status"] == "finished" and info["slurm_restart_count"] >= 1 and info["starts"] >= 2
-    assert info["interrupted"]["signal"] == "SIGTERM"
+    assert info["interrupted"]["signal"] == signal_name
     ref = tmp_path / "ref"
     ref.mkdir()
     cli(args, ref)  # the same run, never interrupted, on this machine
