@@ -4,7 +4,6 @@ tables, figures and the offline dashboard ``index.html``."""
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 from pathlib import Path
@@ -12,21 +11,7 @@ from typing import List, Optional
 
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis import dashboard, figures
-from discor_platform.analysis.collect import collect, config_names, extra_metrics, tidy_eval, tidy_train
-
-
-def _differs(runs) -> dict:
-    """Per run, the identity keys that differ between configurations of the same env/algo."""
-    groups = {}
-    for r in runs:
-        groups.setdefault((r.label["env"], r.label["algo"]), []).append(r)
-    out = {}
-    for rs in groups.values():
-        keys = sorted({k for r in rs for k in r.config})
-        varying = [k for k in keys if len({json.dumps(r.config.get(k), default=str) for r in rs}) > 1]
-        for r in rs:
-            out[str(r.path)] = {k: r.config.get(k) for k in varying}
-    return out
+from discor_platform.analysis.collect import collect, config_names, differences, extra_metrics, tidy_eval, tidy_train
 
 
 def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False,
@@ -82,13 +67,13 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
             if poi:
                 figs.append({"file": figures.probability_of_improvement(poi, fig_dir),
                              "caption": "probability of improvement of DisCor"})
-    names, differs = config_names(runs), _differs(runs)
+    names, differs = config_names(runs), differences(runs)
     rows = []
     for r in runs:
         last = r.eval["step"].max()
         value = finals.get((r.config_id, int(r.label["seed"])))
         rows.append({**r.label, "path": r.path, "status": r.status, "config_name": names[r.config_id],
-                     "config": r.config, "last_step": int(last), "differs": differs[str(r.path)],
+                     "config": r.config, "last_step": int(last), "differs": differs[r.config_id],
                      "final": "" if value is None else f"{value:.4g}"})
     index = dashboard.write(out, rows, figs, [{"path": s.path, "reason": s.reason} for s in skipped], summary_md,
                             title or f"discor_platform results: {out.name}")

@@ -17,7 +17,7 @@ from discor_platform import rundir
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import validate
-from discor_platform.envs import make_env, make_train_vector, spec_of
+from discor_platform.envs import make_env, make_train_vector, obs_dtype, spec_of
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.replay.ring import ReplayBuffer
@@ -93,9 +93,9 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     agent = make_agent(cfg.algo, spec, device, cfg.trainer)
     weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, cfg.trainer.total_steps, device)
     action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
-    obs_dtype = np.uint8 if train_envs.single_observation_space.dtype == np.uint8 else np.float32
     replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
-                          np.int64 if spec.action_type == "discrete" else np.float32, obs_dtype)
+                          np.int64 if spec.action_type == "discrete" else np.float32,
+                          obs_dtype(train_envs.single_observation_space))
     checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
     eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
 

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from discor_platform.envs import EVAL_STREAM, TRAIN_STREAM, episode_seed, random_actions
+from discor_platform.envs import EVAL_STREAM, TRAIN_STREAM, episode_seed, obs_dtype, random_actions
 from discor_platform.replay.nstep import NStepAdder
 from discor_platform.weighting import weight_stats
 
@@ -79,7 +79,7 @@ class Trainer:
         self.ep_return, self.ep_clean = np.zeros(n), np.zeros(n)
         self.ep_success = np.zeros(n, bool)
         space = self.envs.single_observation_space
-        self.obs = np.zeros((n, *space.shape), np.uint8 if space.dtype == np.uint8 else np.float32)
+        self.obs = np.zeros((n, *space.shape), obs_dtype(space))
         self._begin_episodes(np.ones(n, bool))
 
     def _collect(self) -> None:
@@ -114,9 +114,10 @@ class Trainer:
     def _updates_due(self, prev: int) -> int:
         """Updates owed for env steps (prev, step] after the warm-up: a function of the step
         alone, so fractional rates (DQN: one update per 4 steps) survive resume."""
-        w, rate = self.t.warmup_steps, self.t.updates_per_step
-        done_before = int(max(0, prev - w + 1) * rate) if prev >= w else 0
-        return int(max(0, self.step - w + 1) * rate) - done_before if self.step >= w else 0
+        def owed(step: int) -> int:  # updates owed for env steps 1..step
+            return int(max(0, step - self.t.warmup_steps + 1) * self.t.updates_per_step)
+
+        return owed(self.step) - owed(prev)
 
     def _learn(self, prev: int) -> None:
         n = self._updates_due(prev)
@@ -215,8 +216,7 @@ class Trainer:
         self.ep_seed, self.ep_count = list(ep["seed"]), ep["count"].numpy().copy()
         self.ep_return, self.ep_clean, self.ep_success = np.zeros(n), np.zeros(n), np.zeros(n, bool)
         obs, _ = self.envs.reset(seed=list(self.ep_seed))
-        space = self.envs.single_observation_space
-        self.obs = obs.astype(np.uint8 if space.dtype == np.uint8 else np.float32)
+        self.obs = obs.astype(obs_dtype(self.envs.single_observation_space))
         self.ep_actions = [[] for _ in range(n)]
         for i, actions in enumerate(ep["actions"]):
             sub = self.envs.envs[i]

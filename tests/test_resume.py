@@ -130,17 +130,15 @@ def test_finished_run_is_a_noop_and_other_configs_are_refused(reference, tmp_pat
     assert all(p.suffix == ".log" for p in set(after) - set(before))
 
 
-def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
-    """MetaWorld state (goal, objects, time limit) is rebuilt by replaying the episode."""
-    pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
-    args = TINY + ["env=hammer", "trainer.total_steps=700", "trainer.eval_every=350", "trainer.checkpoint_every=130",
-                   "trainer.warmup_steps=100", "seed=5"]
+def _reference_and_killed(tmp_path, args, max_delay):
+    """An uninterrupted run and one SIGKILLed at a random point after its first
+    checkpoint, then resumed; returns their run directories."""
     ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
     ref_cwd.mkdir(), cwd.mkdir()
     cli(args, ref_cwd)
     proc = _start(cwd, args)
     _wait_for_checkpoint(cwd, proc)
-    time.sleep(random.uniform(0.0, 1.0))
+    time.sleep(random.uniform(0.0, max_delay))
     assert proc.poll() is None, "the run ended before the kill: make it longer"
     proc.kill()
     proc.communicate()
@@ -148,6 +146,15 @@ def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
     (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
     assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
     assert _train_rows(run) == _train_rows(ref)
+    return ref, run
+
+
+def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
+    """MetaWorld state (goal, objects, time limit) is rebuilt by replaying the episode."""
+    pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    args = TINY + ["env=hammer", "trainer.total_steps=700", "trainer.eval_every=350", "trainer.checkpoint_every=130",
+                   "trainer.warmup_steps=100", "seed=5"]
+    ref, run = _reference_and_killed(tmp_path, args, max_delay=1.0)
     _assert_same_tree(_final(run)[1]["agent"], _final(ref)[1]["agent"])
 
 
@@ -161,19 +168,7 @@ DQN_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1600"
 def test_weighting_state_resumes_exactly(tmp_path, args):
     """Priorities and beta (PER); error models, their targets and optimiser, temperatures (DisCor);
     n-step queues and fractional update schedules."""
-    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
-    ref_cwd.mkdir(), cwd.mkdir()
-    cli(args, ref_cwd)
-    proc = _start(cwd, args)
-    _wait_for_checkpoint(cwd, proc)
-    time.sleep(random.uniform(0.0, 1.5))
-    assert proc.poll() is None, "the run ended before the kill: make it longer"
-    proc.kill()
-    proc.communicate()
-    assert "resuming" in cli(args, cwd).stdout
-    (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
-    assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
-    assert _train_rows(run) == _train_rows(ref)
+    ref, run = _reference_and_killed(tmp_path, args, max_delay=1.5)
     state, ref_state = _final(run)[1], _final(ref)[1]
     assert ref_state["weighting"], "the weighting has state to restore"
     for key in ("agent", "weighting", "replay"):

@@ -74,11 +74,16 @@ def summary(final: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def final_per_task(table: pd.DataFrame, metric: str) -> pd.DataFrame:
+    """Each run's last value on each of its tasks."""
+    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
+    return t.sort_values("step").groupby(["env", "config_id", "config", "seed", "task"], as_index=False).last()
+
+
 def nontrivial_tasks(table: pd.DataFrame, metric: str, threshold: float) -> pd.DataFrame:
     """Multi-task environments: per configuration, how many tasks have a mean final value
     (over seeds) above ``threshold`` (the paper's "non-trivial return on 7/10 tasks")."""
-    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
-    last = t.sort_values("step").groupby(["env", "config_id", "config", "seed", "task"], as_index=False).last()
+    last = final_per_task(table, metric)
     per_task = last.groupby(["env", "config_id", "config", "task"], as_index=False)["value"].mean()
     multi = per_task.groupby("env")["task"].transform("nunique") > 1
     counts = per_task[multi].assign(nontrivial=lambda d: d["value"] > threshold)

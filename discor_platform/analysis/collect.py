@@ -94,21 +94,30 @@ def collect(paths: Iterable[Path]):
     return runs, skipped
 
 
-def config_names(runs: List[Run]) -> Dict[str, str]:
-    """A readable, unique name per configuration: the algo, plus what differs from the
-    other configurations of the same env and algo (those are never pooled)."""
+def differences(runs: List[Run]) -> Dict[str, Dict[str, object]]:
+    """Per configuration id, the identity keys (and its values) that differ from the other
+    configurations of the same env and algo (those are never pooled)."""
     by_pair: Dict[tuple, Dict[str, dict]] = {}
     for r in runs:
         by_pair.setdefault((r.label["env"], r.label["algo"]), {})[r.config_id] = r.config
-    names = {}
-    for (env, algo), configs in by_pair.items():
+    out = {}
+    for configs in by_pair.values():
         keys = sorted({k for c in configs.values() for k in c})
         varying = [k for k in keys if len({json.dumps(c.get(k), default=str) for c in configs.values()}) > 1]
         for cid, c in configs.items():
-            shown = ", ".join(f"{k}={c.get(k)}" for k in varying[:3])
-            if len(varying) > 3:
-                shown += f", ... #{cid[:6]}"
-            names[cid] = f"{algo} [{shown}]" if shown else algo
+            out[cid] = {k: c.get(k) for k in varying}
+    return out
+
+
+def config_names(runs: List[Run]) -> Dict[str, str]:
+    """A readable, unique name per configuration: the algo plus what differs."""
+    algo = {r.config_id: r.label["algo"] for r in runs}
+    names = {}
+    for cid, diff in differences(runs).items():
+        shown = ", ".join(f"{k}={v}" for k, v in list(diff.items())[:3])
+        if len(diff) > 3:
+            shown += f", ... #{cid[:6]}"
+        names[cid] = f"{algo[cid]} [{shown}]" if shown else algo[cid]
     return names
 
 

@@ -126,14 +126,12 @@ def discor_diagnostics(train: pd.DataFrame, out: Path) -> Dict[str, str]:
 def per_task_bars(table: pd.DataFrame, metric: str, out: Path) -> Dict[str, str]:
     """Multi-task environments (MT10/MT50): final value per task and configuration, mean
     over seeds with 95% bootstrap CIs."""
-    from discor_platform.analysis.aggregate import bootstrap_ci
+    from discor_platform.analysis.aggregate import bootstrap_ci, final_per_task
 
     figs = {}
-    t = table.assign(value=pd.to_numeric(table[metric], errors="coerce"))
-    for env, g in t.groupby("env"):
-        if g["task"].nunique() < 2:
+    for env, last in final_per_task(table, metric).groupby("env"):
+        if last["task"].nunique() < 2:
             continue
-        last = g.sort_values("step").groupby(["config_id", "config", "seed", "task"], as_index=False).last()
         configs, tasks = sorted(last["config"].unique()), sorted(last["task"].unique())
         fig, ax = plt.subplots(figsize=(max(6, 0.5 * len(tasks) * len(configs)), 3.8))
         width = 0.8 / len(configs)

@@ -87,6 +87,11 @@ def make_train_vector(cfg, seed: int) -> gym.vector.SyncVectorEnv:
     return gym.vector.SyncVectorEnv(fns, autoreset_mode=gym.vector.AutoresetMode.DISABLED)
 
 
+def obs_dtype(space: gym.Space):
+    """Images stay uint8 (4x less memory); everything else is stored as float32."""
+    return np.uint8 if space.dtype == np.uint8 else np.float32
+
+
 def random_actions(spec: EnvSpec, rng: np.random.Generator, n: int) -> np.ndarray:
     """Warm-up actions, uniform over the (rescaled) action space, from the trainer's RNG
     so they are checkpointed with it."""
