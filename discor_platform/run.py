@@ -20,7 +20,12 @@ from discor_platform.config.validate import validate
 from discor_platform.envs import make_env, make_train_vector, obs_dtype, spec_of
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
+from discor_platform.evaluation.episodes import EpisodeEvaluator
+from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.replay.nstep import NStepAdder
 from discor_platform.replay.ring import ReplayBuffer
+from discor_platform.sources.exact import ExactSource, ExactTable
+from discor_platform.sources.online import OnlineSource
 from discor_platform.trainer import RunInterrupted, Trainer
 from discor_platform.weighting import make_weighting
 
@@ -88,14 +93,30 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     _seed_everything(cfg, _threads(cfg, hydra_cfg))
     info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
-    train_envs = make_train_vector(cfg.env, cfg.seed)
-    spec = spec_of(cfg.env, train_envs.envs[0])
-    agent = make_agent(cfg.algo, spec, device, cfg.trainer)
-    weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, cfg.trainer.total_steps, device)
-    action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
-    replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
-                          np.int64 if spec.action_type == "discrete" else np.float32,
-                          obs_dtype(train_envs.single_observation_space))
+    exact = cfg.trainer.source == "exact"
+    envs = None if exact else make_train_vector(cfg.env, cfg.seed)
+    probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
+    spec = spec_of(cfg.env, probe)
+    mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
+    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp)
+    weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, cfg.trainer.total_steps, device,
+                               exact_mdp=mdp if exact else None)
+    rng = np.random.default_rng([cfg.seed, 0xDA7A])
+    if exact:
+        replay, source = ExactTable(mdp), ExactSource()
+    else:
+        action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
+        replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
+                              np.int64 if spec.action_type == "discrete" else np.float32,
+                              obs_dtype(envs.single_observation_space))
+        source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
+                              cfg.trainer.warmup_steps)
+    eval_env = lambda: make_env(cfg.env, cfg.seed, train=False)
+    if mdp is not None:
+        evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
+                                     cfg.env.mc_eval_episodes, eval_env, cfg.seed)
+    else:
+        evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes)
     checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
     eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
 
@@ -109,9 +130,8 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
         name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
         sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name))
 
-    trainer = Trainer(cfg, spec, agent, weighting, replay, train_envs,
-                      lambda: make_env(cfg.env, cfg.seed, train=False),
-                      checkpointer, eval_log, train_log, sinks, device)
+    trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
+                      sinks, device)
     if restored is not None:
         step, state = restored
         eval_log.truncate_after(step)
@@ -127,7 +147,9 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     finally:
         for sink in sinks:
             sink.close()
-        train_envs.close()
+        source.close()
+        if exact:
+            probe.close()
     info.update(status="finished", end_time=now(), step=trainer.step, updates=trainer.updates)
     print(f"discor_platform: finished {run_dir} (step {trainer.step}, last eval return {trainer.last_eval_return:.2f})")
     return "finished"

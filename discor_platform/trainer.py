@@ -1,21 +1,20 @@
 """The one generic training loop:
-collect -> replay.add -> weighting.sample -> agent.update(batch, weights)
-        -> weighting.observe -> evaluate -> log -> checkpoint.
-It has no algorithm-specific branches; agents, weightings and env suites plug in."""
+source.collect -> replay.add -> weighting.sample -> agent.update(batch, weights)
+        -> weighting.observe -> evaluator.evaluate -> log -> checkpoint.
+It has no algorithm-specific branches; agents, weightings, data sources (online envs or an
+exact MDP table) and evaluators plug in."""
 from __future__ import annotations
 
 import random
 import signal
 import time
 from collections import defaultdict
-from typing import Callable, Dict, List
+from typing import Dict, List
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from discor_platform.envs import EVAL_STREAM, TRAIN_STREAM, episode_seed, obs_dtype, random_actions
-from discor_platform.replay.nstep import NStepAdder
 from discor_platform.weighting import weight_stats
 
 
@@ -37,78 +36,33 @@ class Trainer:
     # SIGUSR1/SIGUSR2: the usual SLURM pre-emption and time-limit signals (submitit: USR2).
     STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGUSR2, signal.SIGINT)
 
-    def __init__(self, cfg, spec, agent, weighting, replay, train_envs, make_eval_env: Callable,
-                 checkpointer, eval_log, train_log, extra_sinks=(), device=torch.device("cpu")):
+    def __init__(self, cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log,
+                 rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
         self.cfg, self.t = cfg, cfg.trainer
-        self.spec, self.agent, self.weighting, self.replay = spec, agent, weighting, replay
-        self.envs, self.make_eval_env = train_envs, make_eval_env
+        self.agent, self.weighting, self.replay = agent, weighting, replay
+        self.source, self.evaluator = source, evaluator
         self.checkpointer, self.eval_log, self.train_log = checkpointer, eval_log, train_log
         self.sinks = list(extra_sinks)
         self.device = device
-        self.seed = int(cfg.seed)
-        self.n_envs = train_envs.num_envs
-        self.rng = np.random.default_rng([self.seed, 0xDA7A])
-        self.adder = NStepAdder(cfg.algo.n_step, cfg.algo.gamma, self.n_envs)
+        self.rng = rng  # shared with the source: one checkpointed stream for the trainer's draws
         self.step = 0
         self.updates = 0
-        self.last_eval_return = float("nan")
         self._metrics: Dict[str, List[torch.Tensor]] = defaultdict(list)
         self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
         self._stop_signal = None
-        self._eval_env = None
 
-    # ---- episodes -------------------------------------------------------------------
-    def _begin_episodes(self, mask: np.ndarray) -> None:
-        seeds = [None] * self.n_envs
-        for i in np.flatnonzero(mask):
-            self.ep_seed[i] = episode_seed(self.seed, TRAIN_STREAM, int(i), int(self.ep_count[i]))
-            self.ep_count[i] += 1
-            seeds[i] = self.ep_seed[i]
-            self.ep_actions[i], self.ep_return[i], self.ep_clean[i], self.ep_success[i] = [], 0.0, 0.0, False
-            self.adder.reset(int(i))
-        if mask.all():
-            obs, _ = self.envs.reset(seed=seeds)
-        else:
-            obs, _ = self.envs.reset(seed=seeds, options={"reset_mask": mask})
-        self.obs[mask] = obs[mask]
-
-    def _start_fresh(self) -> None:
-        n = self.n_envs
-        self.ep_seed, self.ep_count = [0] * n, np.zeros(n, np.int64)
-        self.ep_actions: List[list] = [[] for _ in range(n)]
-        self.ep_return, self.ep_clean = np.zeros(n), np.zeros(n)
-        self.ep_success = np.zeros(n, bool)
-        space = self.envs.single_observation_space
-        self.obs = np.zeros((n, *space.shape), obs_dtype(space))
-        self._begin_episodes(np.ones(n, bool))
+    @property
+    def last_eval_return(self) -> float:
+        return self.evaluator.last_return
 
     def _collect(self) -> None:
-        if self.step < self.t.warmup_steps:
-            action = random_actions(self.spec, self.rng, self.n_envs)
-        else:
-            action = self.agent.act(self.obs, deterministic=False, step=self.step)
-        next_obs, reward, terminated, truncated, info = self.envs.step(action)
-        done = terminated | truncated
-        for i in range(self.n_envs):
-            self._store(self.adder.push(i, self.obs[i], action[i], reward[i], next_obs[i], terminated[i], truncated[i]))
-        clean = info.get("clean_reward", reward)
-        success = info.get("success", np.zeros(self.n_envs))
-        for i in range(self.n_envs):
-            self.ep_actions[i].append(np.asarray(action[i]))
-        self.ep_return += reward
-        self.ep_clean += clean
-        self.ep_success |= np.asarray(success, dtype=float) > 0
-        self.obs = next_obs.astype(self.obs.dtype)
-        self.step += self.n_envs
-        if done.any():
-            for i in np.flatnonzero(done):
-                self._episodes.append((self.ep_return[i], self.ep_clean[i], bool(self.ep_success[i])))
-            self._begin_episodes(done)
-
-    def _store(self, transitions) -> None:
-        if transitions:
-            idx = self.replay.add(*transitions)
-            self.weighting.on_add(idx)
+        steps, finished = self.source.collect(self.agent, self.step)
+        for transitions in finished:
+            if transitions:
+                idx = self.replay.add(*transitions)
+                self.weighting.on_add(idx)
+        self._episodes.extend(self.source.pop_episodes())
+        self.step += steps
 
     # ---- learning -------------------------------------------------------------------
     def _updates_due(self, prev: int) -> int:
@@ -128,6 +82,8 @@ class Trainer:
             batch = self.replay.get(idx, self.device)
             weights = self.weighting.weights(idx, batch, self.agent)
             info = self.agent.update(batch, weights)
+            # Weights that depend on the fit (exact-mode PER) come back as the ones last used.
+            weights = info.pop("weights", weights)
             info.update(self.weighting.observe(idx, batch, info, self.agent))
             info.update(weight_stats(weights, info["td_error"]))
             for k, v in info.items():
@@ -137,30 +93,10 @@ class Trainer:
 
     # ---- evaluation and logging -------------------------------------------------------
     def evaluate(self) -> None:
-        if self._eval_env is None:
-            self._eval_env = self.make_eval_env()
-        env = self._eval_env
-        for task in self.spec.tasks:
-            returns, successes = [], []
-            for j in range(self.t.eval_episodes):
-                # The same evaluation episodes every time: curves differ by the policy only.
-                obs, _ = env.reset(seed=episode_seed(self.seed, EVAL_STREAM, j))
-                ret, success, done = 0.0, False, False
-                while not done:
-                    action = self.agent.act(np.asarray(obs)[None], deterministic=True, step=self.step)[0]
-                    obs, reward, terminated, truncated, info = env.step(action)
-                    ret += float(reward)
-                    success |= float(info.get("success", 0.0)) > 0
-                    done = terminated or truncated
-                returns.append(ret)
-                successes.append(success)
-            row = {"step": self.step, "task": task, "episodes": len(returns),
-                   "return_mean": float(np.mean(returns)), "return_std": float(np.std(returns)),
-                   "success_rate": float(np.mean(successes)) if self.spec.has_success else ""}
+        for row in self.evaluator.evaluate(self.agent, self.step):
             self.eval_log.write(row)
             for sink in self.sinks:
                 sink.log("eval", row)
-        self.last_eval_return = float(np.mean(returns))
 
     def _log_train(self, elapsed: float, steps: int, updates: int) -> None:
         row = {"step": self.step, "updates": self.updates}
@@ -183,58 +119,29 @@ class Trainer:
         return {
             "step": self.step,
             "updates": self.updates,
-            "last_eval_return": self.last_eval_return,
             "agent": self.agent.state_dict(),
             "weighting": self.weighting.state_dict(),
             "replay": self.replay.state_dict(),
+            "evaluator": self.evaluator.state_dict(),
             "rng": {
                 "trainer": self.rng.bit_generator.state,
                 "python": random.getstate(),
                 "numpy_legacy": (legacy[0], torch.from_numpy(legacy[1].copy()), *legacy[2:]),
                 "torch": torch.get_rng_state(),
             },
-            # An env is restored by replaying its episode from the episode's seed.
-            "episodes": {
-                "seed": list(self.ep_seed),
-                "count": torch.from_numpy(self.ep_count.copy()),
-                "actions": [torch.from_numpy(np.asarray(a, np.float32).reshape((len(a), *self.envs.single_action_space.shape)))
-                            for a in self.ep_actions],
-                "obs": torch.from_numpy(self.obs.copy()),
-                "finished": [list(map(float, e)) for e in self._episodes],
-            },
+            "source": self.source.state_dict(),
+            "episodes_finished": [list(map(float, e)) for e in self._episodes],
             "metrics": {k: torch.stack(v) for k, v in self._metrics.items()},
         }
 
     def load_state_dict(self, state: dict) -> None:
         self.step, self.updates = int(state["step"]), int(state["updates"])
-        self.last_eval_return = float(state["last_eval_return"])
         self.agent.load_state_dict(state["agent"])
         self.weighting.load_state_dict(state["weighting"])
         self.replay.load_state_dict(state["replay"])
-        ep = state["episodes"]
-        n = self.n_envs
-        self.ep_seed, self.ep_count = list(ep["seed"]), ep["count"].numpy().copy()
-        self.ep_return, self.ep_clean, self.ep_success = np.zeros(n), np.zeros(n), np.zeros(n, bool)
-        obs, _ = self.envs.reset(seed=list(self.ep_seed))
-        self.obs = obs.astype(obs_dtype(self.envs.single_observation_space))
-        self.ep_actions = [[] for _ in range(n)]
-        for i, actions in enumerate(ep["actions"]):
-            sub = self.envs.envs[i]
-            self.adder.reset(i)
-            for a in actions.numpy():
-                a = a.reshape(self.envs.single_action_space.shape).astype(self.envs.single_action_space.dtype)
-                o, r, term, trunc, info = sub.step(a)
-                # Rebuild the pending n-step queue; its finished transitions are in the replay already.
-                self.adder.push(i, self.obs[i], a, r, o, term, trunc)
-                self.obs[i] = o
-                self.ep_actions[i].append(a)
-                self.ep_return[i] += r
-                self.ep_clean[i] += info.get("clean_reward", r)
-                self.ep_success[i] |= float(info.get("success", 0.0)) > 0
-        if not np.allclose(self.obs, ep["obs"].numpy(), atol=1e-5):
-            raise RuntimeError("the environment did not replay to its checkpointed state (it is not "
-                               "deterministic given its seed and actions); cannot resume exactly")
-        self._episodes = [tuple(e) for e in ep["finished"]]
+        self.evaluator.load_state_dict(state["evaluator"])
+        self.source.load_state_dict(state["source"])
+        self._episodes = [tuple(e) for e in state["episodes_finished"]]
         self._metrics = defaultdict(list, {k: list(v.unbind(0)) for k, v in state["metrics"].items()})
         rng = state["rng"]
         self.rng.bit_generator.state = rng["trainer"]
@@ -254,7 +161,7 @@ class Trainer:
 
     def run(self, resumed: bool) -> None:
         if not resumed:
-            self._start_fresh()
+            self.source.start()
             self.evaluate()
         old = {}
         for s in self.STOP_SIGNALS:

@@ -10,7 +10,8 @@ from conftest import cli
 from discor_platform.__main__ import config_dir
 from discor_platform.config.precheck import group_options, user_groups
 from discor_platform.config.schema import register
-from discor_platform.config.validate import validate
+from discor_platform.config.validate import EXACT_ONLY_WEIGHTINGS, validate
+from discor_platform.tabular import MDP_NAMES
 
 register()
 
@@ -23,12 +24,17 @@ def _all_options():
 @pytest.mark.parametrize("group,option", _all_options())
 def test_every_option_composes_and_validates(group, option):
     overrides = [f"{group}={option}"]
+    exact = ["env=grid16randomobs", "algo=fqi", "trainer=exact"]
+    if (group, option) in (("algo", "fqi"), ("trainer", "exact")) or option in EXACT_ONLY_WEIGHTINGS:
+        overrides = exact + overrides  # exact-mode parts need the other two and a tabular env
+    elif group == "env" and option in MDP_NAMES:
+        overrides += ["algo=dqn"]
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
         cfg = compose("config", overrides=overrides)
         # pair each option with a compatible partner: DQN needs discrete actions
         if cfg.algo.name == "dqn" and cfg.env.action_type != "discrete":
             cfg = compose("config", overrides=overrides + ["env=cartpole"])
-        elif cfg.env.action_type == "discrete" and cfg.algo.name != "dqn":
+        elif cfg.env.action_type == "discrete" and cfg.algo.name not in ("dqn", "fqi"):
             cfg = compose("config", overrides=overrides + ["algo=dqn"])
     if cfg.env.suite == "metaworld":
         pytest.importorskip("metaworld", reason="the metaworld extra is not installed")

@@ -16,6 +16,13 @@ def test_every_conf_folder_is_a_listed_package():
         assert name in packages, f"{name} missing from [tool.setuptools] packages in pyproject.toml"
 
 
+def test_every_python_package_is_listed():
+    packages = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    for init in (ROOT / "discor_platform").rglob("__init__.py"):
+        name = ".".join(init.parent.relative_to(ROOT).parts)
+        assert name in packages, f"{name} missing from [tool.setuptools] packages in pyproject.toml"
+
+
 def test_wheel_contains_the_config_tree_and_runs_from_it(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
                     str(tmp_path), str(ROOT)], check=True, capture_output=True)

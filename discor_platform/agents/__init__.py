@@ -7,7 +7,7 @@ offers ``make_error_model()``, ``propose_next_actions(next_obs)``,
 from __future__ import annotations
 
 
-def make_agent(cfg, spec, device, trainer_cfg):
+def make_agent(cfg, spec, device, trainer_cfg, mdp=None):
     if cfg.name == "sac":
         from discor_platform.agents.sac import SAC
 
@@ -16,4 +16,8 @@ def make_agent(cfg, spec, device, trainer_cfg):
         from discor_platform.agents.dqn import DQN
 
         return DQN(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps)
+    if cfg.name == "fqi":
+        from discor_platform.agents.fqi import FQI
+
+        return FQI(cfg, spec, device, mdp)
     raise ValueError(f"unknown agent {cfg.name!r}")  # unreachable after config validation

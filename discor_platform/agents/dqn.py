@@ -40,6 +40,7 @@ class DQN:
     def __init__(self, cfg, spec, device: torch.device, warmup_steps: int = 0):
         self.cfg, self.device, self.spec = cfg, device, spec
         self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
+        self.temperature = float(cfg.soft_temperature)
         self.n_actions = spec.action_dim
         self.warmup_steps = int(warmup_steps)
         self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
@@ -70,6 +71,11 @@ class DQN:
         explore = torch.rand(len(greedy), device=self.device) < eps
         random = torch.randint(0, self.n_actions, greedy.shape, device=self.device)
         return torch.where(explore, random, greedy).cpu().numpy()
+
+    @torch.no_grad()
+    def q_table(self, features: np.ndarray) -> np.ndarray:
+        """Q(s, .) for every state of a tabular MDP, from its feature matrix."""
+        return self.q(torch.as_tensor(features, device=self.device)).double().cpu().numpy()
 
     # ---- what DisCor asks of an agent ----
     def make_error_model(self) -> nn.Module:

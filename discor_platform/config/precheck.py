@@ -23,7 +23,8 @@ _MAX_COMPOSITIONS = 64
 
 def user_groups() -> List[str]:
     groups = GlobalHydra.instance().hydra.list_all_config_groups()
-    return [g for g in groups if not g.startswith("hydra")]
+    # protocol/: settings an env applies itself (the tabular suite's), not a user choice.
+    return [g for g in groups if not g.startswith("hydra") and g != "protocol"]
 
 
 def group_options(group: str) -> List[str]:
@@ -47,6 +48,11 @@ def overrides_of(argv: Iterable[str]) -> List[str]:
 
 def _one_line(err: Exception) -> str:
     cause = err.__cause__ or err.__context__
+    if "protocol/tabular" in str(err) and isinstance(cause, (ConfigKeyError, ConfigAttributeError)):
+        # The tabular protocol sets DQN/FQI keys; only a discrete-action algorithm has them.
+        return (f"the tabular MDPs have discrete actions and their protocol sets {cause.full_key}, which this "
+                "algorithm does not have; valid choices: algo=dqn|per_dqn|discor_dqn (sampled mode) or "
+                "algo=fqi trainer=exact (exact mode)")
     if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
         leaf = str(cause.full_key).rsplit(".", 1)[-1]

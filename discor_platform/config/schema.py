@@ -25,7 +25,9 @@ class UniformWeightingConfig(WeightingConfig):
 
 @dataclass
 class PERConfig(WeightingConfig):
-    """Prioritized replay (Schaul et al. 2015), proportional variant."""
+    """Prioritized replay (Schaul et al. 2015), proportional variant. In tabular exact mode
+    (algo=fqi) it is Fu et al.'s PER-like weighting instead: w proportional to |f - y| over
+    all (s, a), exponent 1, no importance correction; these fields are then unused."""
     name: str = "per"
     alpha: float = 0.6            # priority = (|delta| + eps)^alpha
     beta0: float = 0.4            # importance-weight exponent at the start
@@ -53,6 +55,28 @@ class DisCorConfig(WeightingConfig):
     lr: Optional[float] = None
     # With n-step returns, bootstrap the error with gamma^n (power) or plain gamma.
     nstep_discount: str = "power"
+
+
+@dataclass
+class DisCorOracleConfig(DisCorConfig):
+    """DisCor with the true error |Q_k - Q*| in place of Delta_k (tabular only: needs Q*).
+    Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
+    name: str = "discor_oracle"
+
+
+@dataclass
+class OnPolicyConfig(WeightingConfig):
+    """Tabular exact mode: d^{pi_k}, the T-step visitation of the current Boltzmann policy."""
+    name: str = "onpolicy"
+    states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
+
+
+@dataclass
+class ReplayMixtureConfig(WeightingConfig):
+    """Tabular exact mode: the mean of all past on-policy visitations (an infinite replay)."""
+    name: str = "replay"
+    window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
+    states_only: bool = False
 
 
 @dataclass
@@ -108,6 +132,30 @@ class DQNConfig(AlgoConfig):
 
 
 @dataclass
+class FQIConfig(AlgoConfig):
+    """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact;
+    trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
+    name: str = "fqi"
+    gamma: float = 0.95
+    batch_size: int = 1           # unused: every (s, a) is in each fit
+    hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
+    network: str = "mlp"          # mlp on the features | tabular (a linear layer on a one-hot of s)
+    lr: float = 5e-3              # kept across iterations, as is the optimiser's state
+    optimizer: str = "adam"       # adam | rmsprop (torch defaults besides lr)
+    huber: bool = False           # Huber (delta 1) projection loss; false: squared error (Fu et al.)
+    # Entropy weight alpha of the soft backup and of the Boltzmann policy (Q* uses the same).
+    soft_temperature: float = 0.01
+    max_project_steps: int = 300
+    min_project_steps: int = 10
+    atol: float = 1e-8
+    rtol: float = 1e-5
+    # Fu et al.'s RtolStop never clears its flag: after the first relative-change stop every
+    # later fit takes 11 steps. True reproduces the original; false resets it per iteration.
+    legacy_rtol_latch: bool = True
+    weight_refresh_every: int = 5  # fit-dependent weights (per) are recomputed this often
+
+
+@dataclass
 class EnvConfig:
     name: str = MISSING
     # One module per suite under discor_platform/envs.
@@ -126,7 +174,23 @@ class EnvConfig:
 
 
 @dataclass
+class TabularEnvConfig(EnvConfig):
+    """A tabular MDP of the paper's analysis (discor_platform/tabular)."""
+    suite: str = "tabular"
+    action_type: str = "discrete"
+    # The original steps the grids without their 5% action noise (Q*, targets and d^pi use
+    # it); false: the noisy dynamics everywhere. Only the grids differ.
+    legacy_rollouts: bool = True
+    depth: int = 5                    # the tree MDP's depth H
+    # 0: the exact expected return; N > 0: the mean of N Monte-Carlo episodes instead.
+    mc_eval_episodes: int = 0
+
+
+@dataclass
 class TrainerConfig:
+    # online: step environments (every suite); exact: every (s, a) of a tabular MDP, one
+    # trainer step = one FQI iteration (algo=fqi).
+    source: str = "online"
     total_steps: int = 100_000        # environment steps, summed over env.num_envs
     warmup_steps: int = 5_000         # uniform-random actions before learning starts
     # Gradient steps per environment step; fractions space them out (DQN: 0.25).
@@ -163,8 +227,10 @@ class RunConfig:
     logger: LoggerConfig = MISSING
 
 
-ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig}
-WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig}
+ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig, "fqi": FQIConfig}
+WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig,
+                     "discor_oracle": DisCorOracleConfig, "onpolicy": OnPolicyConfig,
+                     "replay": ReplayMixtureConfig}
 
 
 def register() -> None:
@@ -177,5 +243,6 @@ def register() -> None:
     for name, node in WEIGHTING_SCHEMAS.items():
         cs.store(group="algo/weighting", name=f"{name}_schema", node=node)
     cs.store(group="env", name="env_schema", node=EnvConfig)
+    cs.store(group="env", name="tabular_env_schema", node=TabularEnvConfig)
     cs.store(group="trainer", name="trainer_schema", node=TrainerConfig)
     cs.store(group="logger", name="logger_schema", node=LoggerConfig)

@@ -59,11 +59,20 @@ def check_ranges(cfg: DictConfig) -> None:
     for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
-    if "optimizer" in a:
+    if a.name == "dqn":
         _require(a.optimizer in ("rmsprop", "adam"), f"algo.optimizer={a.optimizer!r}; valid choices: rmsprop, adam")
         for key in ("eps_start", "eps_end", "eval_eps"):
             _require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
         _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+    _require(t.source in ("online", "exact"), f"trainer.source={t.source!r}; valid choices: online, exact")
+    if a.name == "fqi":
+        _require(a.network in ("mlp", "tabular"), f"algo.network={a.network!r}; valid choices: mlp, tabular")
+        _require(a.optimizer in ("adam", "rmsprop"), f"algo.optimizer={a.optimizer!r}; valid choices: adam, rmsprop")
+        _require(a.n_step == 1, f"algo=fqi backs up exactly one step; algo.n_step must be 1, got {a.n_step}")
+        _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+        _require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
+        _require(0 <= a.min_project_steps, f"algo.min_project_steps must be >= 0, got {a.min_project_steps}")
+        _require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
     check_weighting(a.weighting)
     _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
@@ -72,6 +81,8 @@ def check_ranges(cfg: DictConfig) -> None:
 
 
 def check_weighting(w) -> None:
+    if w.name == "replay":
+        _require(w.window is None or w.window >= 1, f"algo.weighting.window must be >= 1 or null, got {w.window}")
     if w.name == "per":
         _require(w.alpha >= 0, f"algo.weighting.alpha must be >= 0, got {w.alpha}")
         _require(0.0 <= w.beta0 <= 1.0, f"algo.weighting.beta0 must be in [0, 1], got {w.beta0}")
@@ -80,7 +91,7 @@ def check_weighting(w) -> None:
                  f"algo.weighting.critic_reduce={w.critic_reduce!r}; valid choices: mean, max")
         _require(w.beta_anneal_steps is None or w.beta_anneal_steps >= 1,
                  f"algo.weighting.beta_anneal_steps must be >= 1 or null, got {w.beta_anneal_steps}")
-    if w.name == "discor":
+    if w.name in ("discor", "discor_oracle"):
         _require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
         _require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
         _require(w.output in ("linear", "softplus", "relu"),
@@ -92,7 +103,31 @@ def check_weighting(w) -> None:
 
 
 # Which action spaces each algorithm can act in.
-ALGO_ACTION_TYPES = {"sac": ("continuous",), "dqn": ("discrete",)}
+ALGO_ACTION_TYPES = {"sac": ("continuous",), "dqn": ("discrete",), "fqi": ("discrete",)}
+# Distributions defined through a known model and a full table: tabular exact mode.
+EXACT_ONLY_WEIGHTINGS = ("onpolicy", "replay", "discor_oracle")
+
+
+def check_sources(cfg: DictConfig) -> None:
+    """Exact FQI needs an exact model (a tabular env) and the exact source, and vice versa."""
+    algo, source, env, w = cfg.algo.name, cfg.trainer.source, cfg.env, cfg.algo.weighting.name
+    if algo == "fqi" or source == "exact":
+        _require(env.suite == "tabular",
+                 f"{'algo=fqi' if algo == 'fqi' else 'trainer=exact'} needs an exact model, but env={env.name} "
+                 f"is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
+        _require(algo == "fqi" and source == "exact",
+                 "exact mode is algo=fqi with trainer=exact (both); for sampled mode on a tabular env use "
+                 "algo=dqn|per_dqn|discor_dqn with the default trainer")
+    if w in EXACT_ONLY_WEIGHTINGS:
+        _require(source == "exact",
+                 f"algo/weighting={w} is defined for tabular exact mode only (algo=fqi trainer=exact); "
+                 f"with algo={algo} use uniform, per or discor")
+
+
+def _tabular_envs():
+    from discor_platform.tabular import MDP_NAMES
+
+    return MDP_NAMES
 
 
 def check_compatible(cfg: DictConfig) -> None:
@@ -108,6 +143,7 @@ def check_compatible(cfg: DictConfig) -> None:
         import torch
 
         _require(torch.cuda.is_available(), "device=cuda but no CUDA device is visible; valid choices here: cpu, auto")
+    check_sources(cfg)
     from discor_platform.envs import check_env_config
 
     check_env_config(env)

@@ -12,7 +12,7 @@ import numpy as np
 
 from discor_platform.config.validate import ConfigError
 
-SUITES = ("classic", "mujoco", "metaworld")
+SUITES = ("classic", "mujoco", "metaworld", "tabular")
 
 
 @dataclass(frozen=True)

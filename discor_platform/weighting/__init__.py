@@ -9,12 +9,21 @@ Protocol (the trainer calls them in this order each learning step):
 """
 from __future__ import annotations
 
+import math
 from typing import Dict
 
 import torch
 
 
-def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device):
+# Distributions that need an exact model and a full table (tabular exact mode only, for now).
+EXACT_ONLY = ("onpolicy", "replay", "discor_oracle")
+
+
+def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device, exact_mdp=None):
+    if exact_mdp is not None:
+        from discor_platform.weighting.exact import make_exact_weighting
+
+        return make_exact_weighting(cfg, agent, exact_mdp, device)
     if cfg.name == "uniform":
         from discor_platform.weighting.uniform import Uniform
 
@@ -33,9 +42,10 @@ def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device):
 @torch.no_grad()
 def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, torch.Tensor]:
     """Effective sample size as a fraction of the batch, (sum w)^2 / (B sum w^2); the
-    largest weight relative to uniform (max w / mean w); and the correlation across the
-    batch between the weights and |TD error| (0 when the weights are constant). Averaged
-    over critics; td_error: [n_critics, B]."""
+    largest weight relative to uniform (max w / mean w); the correlation across the batch
+    between the weights and |TD error| (0 when the weights are constant); and the entropy
+    of the normalised weights divided by log B (1 = uniform). Averaged over critics;
+    td_error: [n_critics, B]."""
     w = weights if weights.dim() == 2 else weights[None]
     B = w.shape[1]
     ess = w.sum(1) ** 2 / (w.pow(2).sum(1) * B)
@@ -45,4 +55,7 @@ def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, tor
     tc = td - td.mean(1, keepdim=True)
     denom = (wc.norm(dim=1) * tc.norm(dim=1)).clamp_min(1e-12)
     corr = (wc * tc).sum(1) / denom
-    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean(), "weight_td_corr": corr.mean()}
+    p = w / w.sum(1, keepdim=True)
+    entropy = -(p * p.clamp_min(1e-30).log()).sum(1) / max(math.log(B), 1e-12)
+    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean(), "weight_td_corr": corr.mean(),
+            "weight_entropy_normalized": entropy.mean()}

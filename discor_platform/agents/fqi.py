@@ -1,0 +1,110 @@
+"""Exact fitted Q-iteration (Fu et al. 2019's ``WeightedExactFQI``, tabular.md section 5).
+
+One ``update`` is one FQI iteration k:
+  y_k = T Q_k, the exact soft Bellman backup of the current table for every (s, a);
+  project: up to ``max_project_steps`` full-batch Adam steps on
+      mean_{(s,a) in batch} w(s, a) (f(s, a) - y_k(s, a))^2,   sum w = 1,
+  stopping (from step ``min_project_steps`` on) when the loss <= atol or its relative change
+  <= rtol; fit-dependent weights (exact PER) are recomputed every ``weight_refresh_every``
+  steps from the current fit;
+  Q_{k+1} = min(f(all states), 1e5).
+The network and Adam's state are warm-started across iterations, never re-initialised.
+``update`` returns q = Q_{k+1} and target = T Q_k on the batch, so td_error is the Bellman
+error *after* the fit, which is what DisCor's Delta recursion needs.
+"""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from discor_platform.agents.networks import mlp
+from discor_platform.tabular.mdp import backup
+
+Q_CLIP = 1e5
+
+
+class FQI:
+    n_critics = 1
+
+    def __init__(self, cfg, spec, device: torch.device, mdp):
+        self.cfg, self.mdp, self.device = cfg, mdp, device
+        self.gamma, self.temperature, self.q_lr = float(cfg.gamma), float(cfg.soft_temperature), float(cfg.lr)
+        S, A = mdp.n_states, mdp.n_actions
+        if cfg.network == "tabular":  # a linear layer on a one-hot of the state: no generalisation
+            self.inputs = torch.eye(S, device=device)
+            self.q = nn.Linear(S, A).to(device)
+        else:  # the network sees the precomputed observations of all states
+            self.inputs = torch.as_tensor(mdp.features, device=device)
+            self.q = mlp(mdp.features.shape[1], list(cfg.hidden_sizes), A).to(device)
+        if cfg.optimizer == "adam":  # fused: ~25% faster full-batch steps on CPU, same maths
+            self.opt = torch.optim.Adam(self.q.parameters(), lr=cfg.lr, fused=True)
+        else:
+            self.opt = torch.optim.RMSprop(self.q.parameters(), lr=cfg.lr, foreach=True)
+        self.rtol_latched = False  # Fu et al.'s RtolStop never resets (legacy_rtol_latch)
+        self.table = self._fit_table()  # Q_0: the freshly initialised network, not zero
+
+    @torch.no_grad()
+    def _fit_table(self) -> np.ndarray:
+        return np.minimum(self.q(self.inputs).double().cpu().numpy(), Q_CLIP)
+
+    def q_table(self, features=None) -> np.ndarray:
+        return self.table
+
+    def act(self, obs, deterministic: bool, step: int = 0):
+        raise RuntimeError("exact-mode FQI does not act; its data source is the MDP's model")
+
+    def _stop(self, t: int, loss: float, prev: float | None) -> bool:
+        c = self.cfg
+        if t < c.min_project_steps:
+            return False
+        if loss <= c.atol:
+            return True
+        if self.rtol_latched and c.legacy_rtol_latch:
+            return True
+        if prev is not None and prev > 0 and abs(loss - prev) / prev <= c.rtol:
+            self.rtol_latched = True
+            return True
+        return False
+
+    def update(self, batch: Dict[str, torch.Tensor], weights) -> Dict[str, torch.Tensor]:
+        s, a = batch["state"], batch["action"]
+        y = torch.as_tensor(backup(self.mdp, self.table, self.gamma, self.temperature), dtype=torch.float32,
+                            device=self.device)[s, a]
+        dynamic = callable(weights)
+        w = None if dynamic else weights.reshape(-1)
+        prev, steps = None, 0
+        for t in range(self.cfg.max_project_steps):
+            pred = self.q(self.inputs)[s, a]
+            if dynamic and t % self.cfg.weight_refresh_every == 0:
+                w = weights(pred.detach(), y)
+            err = F.smooth_l1_loss(pred, y, reduction="none", beta=1.0) if self.cfg.huber else (pred - y) ** 2
+            loss = (w * err).mean()
+            self.opt.zero_grad(set_to_none=True)
+            loss.backward()
+            self.opt.step()
+            steps += 1
+            value = loss.item()
+            if self._stop(t, value, prev):
+                break
+            prev = value
+        self.table = self._fit_table()
+        q = torch.as_tensor(self.table, dtype=torch.float32, device=self.device)[s, a]
+        info = {"project_loss": torch.tensor(value), "fit_steps": torch.tensor(float(steps)),
+                "q_mean": q.mean(), "target_mean": y.mean(), "abs_td_mean": (q - y).abs().mean(),
+                "td_error": (q - y)[None], "q": q[None], "target": y}
+        if dynamic:
+            info["weights"] = w
+        return info
+
+    def state_dict(self) -> dict:
+        return {"q": self.q.state_dict(), "opt": self.opt.state_dict(), "rtol_latched": self.rtol_latched}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.q.load_state_dict(state["q"])
+        self.opt.load_state_dict(state["opt"])
+        self.rtol_latched = bool(state["rtol_latched"])
+        self.table = self._fit_table()

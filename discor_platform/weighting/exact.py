@@ -1,0 +1,154 @@
+"""The training distributions of exact-mode FQI (tabular.md section 7): weights over every
+(s, a) of the MDP, normalised to sum 1, chosen before each iteration's fit.
+
+  uniform        Unif(s, a)
+  onpolicy       d^{pi_k}(s, a), the T-step state-action visitation of Boltzmann(Q_k)
+  replay         the mean of d^{pi_j} over j <= k (all past iterations, or the last `window`)
+  per            |f(s, a) - y_k(s, a)|, exponent 1, no importance correction, recomputed from
+                 the current fit every few projection steps (Fu et al.'s robust_prioritized)
+  discor         b(s, a) exp(-gamma [P^{pi_k} Delta_k](s, a) / tau_k), b uniform, with the
+                 exact error recursion Delta_{k+1} = |Q_{k+1} - T Q_k| + gamma P^{pi_k} Delta_k,
+                 Delta_0 = 0 (DisCor Algorithm 1)
+  discor_oracle  the same with Delta_k replaced by the true error |Q_k - Q*|
+tau_k is the mean of the exponent's argument under b (plus 1e-6), or tau_init when fixed_tau.
+"""
+from __future__ import annotations
+
+from collections import deque
+from typing import Dict
+
+import numpy as np
+import torch
+
+from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
+
+TAU_EPS = 1e-6
+
+
+def _normalised(w: np.ndarray, device) -> torch.Tensor:
+    w = np.asarray(w, np.float64).ravel()
+    total = w.sum()
+    w = w / total if total > 0 else np.full_like(w, 1.0 / w.size)
+    return torch.as_tensor(w, dtype=torch.float32, device=device)
+
+
+class ExactWeighting:
+    """Every (s, a) is in the exact table; subclasses choose the weights."""
+
+    def __init__(self, cfg, agent, mdp, device):
+        self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
+
+    def on_add(self, idx) -> None:
+        pass
+
+    def sample(self, replay, batch_size: int, rng, step: int) -> np.ndarray:
+        return np.arange(len(replay))
+
+    def policy(self) -> np.ndarray:
+        return boltzmann(self.agent.q_table(), self.agent.temperature)
+
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        return {}
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        pass
+
+
+class ExactUniform(ExactWeighting):
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        return _normalised(np.ones(len(idx)), self.device)
+
+
+def _states_only(d: np.ndarray) -> np.ndarray:
+    """w(s, a) = d(s) for every a (Fu et al.'s weight_states_only)."""
+    return np.repeat(d.sum(1, keepdims=True), d.shape[1], axis=1)
+
+
+class OnPolicy(ExactWeighting):
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        d = visitation(self.mdp, self.policy())
+        return _normalised(_states_only(d) if self.cfg.states_only else d, self.device)
+
+
+class ReplayMixture(ExactWeighting):
+    """An infinite (or `window`-long) replay of all past on-policy data, exactly."""
+
+    def __init__(self, cfg, agent, mdp, device):
+        super().__init__(cfg, agent, mdp, device)
+        self.history = deque(maxlen=cfg.window)
+        self.total = np.zeros((mdp.n_states, mdp.n_actions))
+        self.count = 0
+
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        d = visitation(self.mdp, self.policy())
+        if self.cfg.window is None:
+            self.total += d
+            self.count += 1
+            mix = self.total / self.count
+        else:
+            self.history.append(d)
+            mix = np.mean(self.history, axis=0)
+        return _normalised(_states_only(mix) if self.cfg.states_only else mix, self.device)
+
+    def state_dict(self) -> dict:
+        return {"total": torch.from_numpy(self.total.copy()), "count": self.count,
+                "history": [torch.from_numpy(h.copy()) for h in self.history]}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.total, self.count = state["total"].numpy().copy(), int(state["count"])
+        self.history = deque((h.numpy().copy() for h in state["history"]), maxlen=self.cfg.window)
+
+
+class ExactPER(ExactWeighting):
+    def weights(self, idx, batch, agent):
+        """A function of the current fit: the agent calls it every few projection steps."""
+        def per_like(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+            err = (pred - target).abs()
+            total = err.sum()
+            return err / total if total > 0 else torch.full_like(err, 1.0 / err.numel())
+
+        return per_like
+
+
+class ExactDisCor(ExactWeighting):
+    def __init__(self, cfg, agent, mdp, device, oracle: bool):
+        super().__init__(cfg, agent, mdp, device)
+        self.oracle = oracle
+        self.delta = np.zeros((mdp.n_states, mdp.n_actions))  # Delta_0 = 0
+        self._next_error = None
+        self.tau = float(cfg.tau_init)
+
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        Q = self.agent.q_table()
+        error = np.abs(Q - self.mdp.q_star(self.agent.gamma, self.agent.temperature)) if self.oracle else self.delta
+        # gamma [P^{pi_k} X](s, a): the error the target inherits from the next state.
+        self._next_error = self.agent.gamma * p_pi(self.mdp, self.policy(), error)
+        if self.cfg.fixed_tau:
+            self.tau = float(self.cfg.tau_init)
+        else:
+            self.tau = float(self._next_error.mean()) + TAU_EPS  # b uniform: the mean under b
+        exponent = -self._next_error / self.tau
+        return _normalised(np.exp(exponent - exponent.max()), self.device)  # stable: max subtracted
+
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        if not self.oracle:
+            shape = self.delta.shape
+            bellman_after = (info["q"][0] - info["target"]).abs().double().cpu().numpy().reshape(shape)
+            self.delta = bellman_after + self._next_error
+        return {"discor_tau1": torch.tensor(self.tau), "discor_delta_mean": torch.tensor(float(self.delta.mean()))}
+
+    def state_dict(self) -> dict:
+        return {"delta": torch.from_numpy(self.delta.copy()), "tau": self.tau}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.delta, self.tau = state["delta"].numpy().copy(), float(state["tau"])
+
+
+def make_exact_weighting(cfg, agent, mdp, device):
+    if cfg.name in ("discor", "discor_oracle"):
+        return ExactDisCor(cfg, agent, mdp, device, oracle=cfg.name == "discor_oracle")
+    cls = {"uniform": ExactUniform, "onpolicy": OnPolicy, "replay": ReplayMixture, "per": ExactPER}[cfg.name]
+    return cls(cfg, agent, mdp, device)
