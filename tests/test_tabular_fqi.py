@@ -1,0 +1,249 @@
+"""Exact operators, distributions and FQI against hand computation, brute-force loops and
+Monte-Carlo estimates (independent routes, not the code's own output)."""
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+from scipy.special import logsumexp
+
+from discor_platform.agents.fqi import FQI
+from discor_platform.config.schema import WEIGHTING_SCHEMAS, FQIConfig
+from discor_platform.envs.tabular import TabularEnv
+from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.sources.exact import ExactTable
+from discor_platform.tabular import build_mdp
+from discor_platform.tabular.mdp import backup, boltzmann, from_next_state, visitation
+from discor_platform.weighting.exact import make_exact_weighting
+
+
+def _weighting(name, agent, mdp, **kw):
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS[name])
+    for k, v in kw.items():
+        cfg[k] = v
+    return make_exact_weighting(cfg, agent, mdp, "cpu")
+
+
+class FixedAgent:
+    """Stands in for FQI: a Q table we choose."""
+    def __init__(self, Q, gamma, alpha):
+        self.Q, self.gamma, self.temperature = np.asarray(Q, float), gamma, alpha
+
+    def q_table(self, features=None):
+        return self.Q
+
+
+def test_exact_backup_matches_a_brute_force_loop():
+    mdp = build_mdp("grid16randomobs")
+    P = mdp.dense_P()
+    rng = np.random.default_rng(0)
+    Q = rng.normal(size=(256, 5))
+    gamma, alpha = 0.95, 0.1
+    expected = np.empty_like(Q)
+    for s in range(256):
+        for a in range(5):
+            total = 0.0
+            for s2 in range(256):
+                if P[s, a, s2]:
+                    total += P[s, a, s2] * alpha * np.log(np.sum(np.exp(Q[s2] / alpha)))
+            expected[s, a] = mdp.R[s, a] + gamma * total
+    np.testing.assert_allclose(backup(mdp, Q, gamma, alpha), expected, rtol=1e-10)
+    # alpha = 0: the hard max
+    hard = mdp.R + gamma * np.einsum("sap,p->sa", P, Q.max(1))
+    np.testing.assert_allclose(backup(mdp, Q, gamma, 0.0), hard, rtol=1e-10)
+
+
+def test_visitation_matches_monte_carlo():
+    mdp = build_mdp("grid16randomobs")
+    rng = np.random.default_rng(1)
+    pi = boltzmann(rng.normal(size=(256, 5)), 0.5)
+    env = TabularEnv(mdp, legacy_rollouts=False)  # the noisy P, as d^pi uses
+    counts = np.zeros((256, 5))
+    episodes = 1500
+    for ep in range(episodes):
+        _, info = env.reset(seed=ep)
+        s = info["state"]
+        for _ in range(mdp.horizon):
+            a = rng.choice(5, p=pi[s])
+            counts[s, a] += 1
+            _, _, _, _, info = env.step(a)
+            s = info["state"]
+    mc = counts / counts.sum()
+    d = visitation(mdp, pi)
+    assert d.sum() == pytest.approx(1.0)
+    assert np.abs(mc - d).max() < 0.006
+    assert np.abs(mc - d).sum() < 0.12
+
+
+def _chain():
+    """3 states, a=0 stays, a=1 moves right (state 2 stays); one reward at (2, 1)."""
+    nxt = np.array([[0, 1], [1, 2], [2, 2]])
+    R = np.zeros((3, 2))
+    R[2, 1] = 1.0
+    return from_next_state("chain", nxt, R, np.eye(3, dtype=np.float32), np.array([1.0, 0, 0]), horizon=4)
+
+
+def test_discor_delta_recursion_by_hand():
+    mdp = _chain()
+    gamma = 0.5
+    agent = FixedAgent([[0, 0], [0, 0], [0, 0]], gamma, 0.0)
+    w = _weighting("discor", agent, mdp)
+    idx = np.arange(6)
+    # k = 0: Delta_0 = 0 -> uniform weights
+    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), np.full(6, 1 / 6), rtol=1e-6)
+    Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
+    Y0 = np.array([[0.5, 1], [1, 0], [0, 1]], float)            # T Q_0 (any values: the fit's targets)
+    w.observe(idx, None, {"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())}, agent)
+    np.testing.assert_allclose(w.delta, [[0.5, 0], [1, 0], [0, 2]])   # Delta_1 = |Q_1 - T Q_0|
+    agent.Q = Q1  # greedy pi_1: s0 -> right, s1 -> stay, s2 -> right
+    # sum_a' pi_1(a'|s') Delta_1(s', a') = [0, 1, 2]; P of it: [[0, 1], [1, 2], [2, 2]]; times gamma:
+    next_error = np.array([[0, 0.5], [0.5, 1], [1, 1]])
+    tau = next_error.mean() + 1e-6
+    expected = np.exp(-next_error / tau)
+    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+    assert w.tau == pytest.approx(4 / 6, abs=1e-5)
+    # Delta_2 = |Q_2 - T Q_1| + gamma P^{pi_1} Delta_1, here with a perfect fit:
+    w.observe(idx, None, {"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Q1.ravel())}, agent)
+    np.testing.assert_allclose(w.delta, next_error)
+
+
+def test_oracle_weights_by_an_independent_route():
+    mdp = build_mdp("cliffwalk")
+    gamma, alpha = 0.95, 0.1
+    rng = np.random.default_rng(2)
+    Q = rng.normal(size=(26, 2))
+    agent = FixedAgent(Q, gamma, alpha)
+    w = _weighting("discor_oracle", agent, mdp).weights(np.arange(52), None, agent).numpy()
+    P = mdp.dense_P()
+    pi = np.exp(Q / alpha - logsumexp(Q / alpha, axis=1, keepdims=True))
+    err = np.abs(Q - mdp.q_star(gamma, alpha))
+    x = gamma * np.einsum("sap,pb,pb->sa", P, pi, err)
+    expected = np.exp(-x / (x.mean() + 1e-6))
+    np.testing.assert_allclose(w, (expected / expected.sum()).ravel(), rtol=1e-5)
+    # fixed temperature
+    w_fixed = _weighting("discor_oracle", agent, mdp, fixed_tau=True, tau_init=2.0).weights(np.arange(52), None, agent)
+    expected = np.exp(-x / 2.0)
+    np.testing.assert_allclose(w_fixed.numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+
+
+def test_onpolicy_replay_uniform_and_per_weights():
+    mdp = build_mdp("cliffwalk")
+    agent = FixedAgent(np.zeros((26, 2)), 0.95, 0.01)
+    idx = np.arange(52)
+    uniform = _weighting("uniform", agent, mdp).weights(idx, None, agent)
+    assert torch.allclose(uniform, torch.full((52,), 1 / 52))
+    # The uniform policy on cliffwalk: half of each state's mass on each action, the start
+    # state the likeliest.
+    onp = _weighting("onpolicy", agent, mdp).weights(idx, None, agent).numpy().reshape(26, 2)
+    np.testing.assert_allclose(onp[:, 0], onp[:, 1])
+    assert onp.sum() == pytest.approx(1.0, abs=1e-6) and onp[0, 0] == onp.max()
+    # Start state: Pr(s_t = 0) = 1 at t = 0 and 1/2 after (any step falls back with prob 1/2).
+    assert onp[0].sum() == pytest.approx((1 + 49 * 0.5) / 50, rel=1e-6)
+    states_only = _weighting("onpolicy", agent, mdp, states_only=True).weights(idx, None, agent).numpy()
+    np.testing.assert_allclose(states_only.reshape(26, 2)[:, 0], onp.sum(1) / onp.sum(1).sum() / 2 * 1, rtol=1e-5)
+    # Replay: the running mean of the visitations of all policies so far.
+    replay = _weighting("replay", agent, mdp)
+    first = replay.weights(idx, None, agent).numpy()
+    agent.Q = np.tile([0.0, 1.0], (26, 1))  # a near-greedy "right" policy
+    second = replay.weights(idx, None, agent).numpy()
+    d_right = _weighting("onpolicy", agent, mdp).weights(idx, None, agent).numpy()
+    np.testing.assert_allclose(second, (first + d_right) / 2, rtol=1e-5)
+    # PER-like: |f - y| normalised, exponent 1, no importance correction.
+    per = _weighting("per", agent, mdp).weights(idx, None, agent)
+    got = per(torch.tensor([1.0, -1.0, 3.0]), torch.tensor([0.0, 0.0, 1.0]))
+    assert torch.allclose(got, torch.tensor([0.25, 0.25, 0.5]))
+
+
+def _fqi(mdp, **kw):
+    cfg = OmegaConf.structured(FQIConfig)
+    for k, v in kw.items():
+        cfg[k] = v
+    torch.manual_seed(0)
+    return FQI(cfg, None, torch.device("cpu"), mdp)
+
+
+def _run(agent, weighting, mdp, iterations):
+    table = ExactTable(mdp)
+    idx = np.arange(len(table))
+    batch = table.get(idx, "cpu")
+    infos = []
+    for _ in range(iterations):
+        info = agent.update(batch, weighting.weights(idx, batch, agent))
+        weighting.observe(idx, batch, info, agent)
+        infos.append(info)
+    return infos
+
+
+def test_tabular_fqi_converges_to_q_star():
+    """The one-hot ('tabular') network with exact backups is value iteration up to the fit."""
+    mdp = build_mdp("cliffwalk")
+    agent = _fqi(mdp, network="tabular")
+    _run(agent, _weighting("uniform", agent, mdp), mdp, 300)
+    q_star = mdp.q_star(0.95, 0.01)
+    assert np.abs(agent.q_table() - q_star).max() < 0.05 * np.abs(q_star).max()
+
+
+def test_projection_stopping_and_the_rtol_latch():
+    mdp = build_mdp("cliffwalk")
+    for legacy in (True, False):
+        agent = _fqi(mdp, network="tabular", legacy_rtol_latch=legacy)
+        assert not agent._stop(9, 0.0, 0.0)                 # never before min_project_steps
+        assert agent._stop(10, 5e-9, 1.0)                    # atol
+        assert not agent.rtol_latched                        # atol does not latch
+        assert not agent._stop(10, 0.5, 1.0)                 # a real change
+        assert agent._stop(10, 1.0, 1.0 + 1e-6)              # relative change <= 1e-5
+        assert agent.rtol_latched
+        # Fu et al.'s RtolStop never resets: every later fit stops at its first check.
+        assert agent._stop(10, 0.5, 1.0) is legacy
+    # Through update(): once latched, a fit takes exactly min_project_steps + 1 = 11 steps.
+    agent = _fqi(mdp, network="tabular")
+    agent.rtol_latched = True
+    assert [int(i["fit_steps"]) for i in _run(agent, _weighting("uniform", agent, mdp), mdp, 3)] == [11, 11, 11]
+    agent = _fqi(mdp, network="tabular", atol=0.0, rtol=0.0)
+    assert [int(i["fit_steps"]) for i in _run(agent, _weighting("uniform", agent, mdp), mdp, 2)] == [300, 300]
+
+
+def test_exact_evaluation_of_q_star_is_normalised_to_one():
+    mdp = build_mdp("grid16randomsparse")
+    ev = TabularEvaluator(mdp, "g", 0.95, 0.01, legacy_rollouts=True)
+    row = ev.evaluate(FixedAgent(mdp.q_star(0.95, 0.01), 0.95, 0.01), step=1)[0]
+    assert row["return_mean"] == pytest.approx(34.000, abs=5e-4)
+    assert row["normalized_return"] == pytest.approx(1.0)
+    assert row["value_error"] == pytest.approx(0.0, abs=1e-9)
+    assert row["normalized_return_smoothed"] == pytest.approx(1 / 50)  # the zero-padded window
+    zero = ev.evaluate(FixedAgent(np.zeros((256, 5)), 0.95, 0.01), step=2)[0]
+    assert zero["normalized_return"] == pytest.approx(0.0, abs=1e-9)
+    assert zero["value_error"] > 1.0 and "corr_visitation_bellman_error" in zero
+
+
+def _stable_solve_iteration(returns, threshold=0.9):
+    """The first iteration after which the normalised return stays >= threshold (inf: never)."""
+    k = len(returns)
+    while k > 0 and returns[k - 1] >= threshold:
+        k -= 1
+    return k + 1 if k < len(returns) else float("inf")
+
+
+def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
+    """Theorem 2.1 / D.3, qualitatively: on the depth-5 tree with aliased features, on-policy
+    FQI lacks corrective feedback; DisCor (oracle) solves it in a few iterations."""
+    mdp = build_mdp("tree", 5)
+    solve = {}
+    for name in ("onpolicy", "discor_oracle"):
+        solve[name] = []
+        for seed in range(6):
+            agent = _fqi(mdp)
+            torch.manual_seed(seed)
+            agent = FQI(agent.cfg, None, torch.device("cpu"), mdp)
+            ev = TabularEvaluator(mdp, "tree", 0.95, 0.01, True)
+            w = _weighting(name, agent, mdp)
+            table = ExactTable(mdp)
+            idx = np.arange(len(table))
+            batch = table.get(idx, "cpu")
+            returns = []
+            for k in range(1, 101):
+                w.observe(idx, batch, agent.update(batch, w.weights(idx, batch, agent)), agent)
+                returns.append(ev.evaluate(agent, k)[0]["normalized_return"])
+            solve[name].append(_stable_solve_iteration(returns))
+    oracle, onpolicy = np.median(solve["discor_oracle"]), np.median(solve["onpolicy"])
+    assert max(solve["discor_oracle"]) < 60, solve
+    assert onpolicy >= 3 * oracle, solve
