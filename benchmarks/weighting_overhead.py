@@ -44,11 +44,11 @@ def build(algo: str, spec: EnvSpec, extra):
     torch.manual_seed(0)
     device = torch.device("cpu")
     agent = make_agent(cfg.algo, spec, device, cfg.trainer)
-    weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, 1_000_000, device)
     image = len(spec.obs_shape) == 3
     n = min(FILL, cfg.algo.replay_size)
     replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, () if spec.action_type == "discrete" else (spec.action_dim,),
                           np.int64 if spec.action_type == "discrete" else np.float32, np.uint8 if image else np.float32)
+    weighting = make_weighting(cfg.algo.weighting, agent, replay, 1_000_000, device)
     rng = np.random.default_rng(0)
     obs = rng.integers(0, 255, (n, *spec.obs_shape)).astype(np.uint8) if image else rng.normal(size=(n, *spec.obs_shape))
     act = rng.integers(0, spec.action_dim, n) if spec.action_type == "discrete" else rng.uniform(-1, 1, (n, spec.action_dim))

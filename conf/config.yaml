@@ -5,8 +5,9 @@ defaults:
   - env: pendulum
   - trainer: default
   - logger: csv
-  - optional experiment: null
+  # Before the experiment: a preset may set seed, threads, ... too.
   - _self_
+  - optional experiment: null
 
 seed: 0
 device: cpu

@@ -99,8 +99,6 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     spec = spec_of(cfg.env, probe)
     mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
     agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp)
-    weighting = make_weighting(cfg.algo.weighting, agent, cfg.algo.replay_size, cfg.trainer.total_steps, device,
-                               exact_mdp=mdp if exact else None)
     rng = np.random.default_rng([cfg.seed, 0xDA7A])
     if exact:
         replay, source = ExactTable(mdp), ExactSource()
@@ -111,6 +109,7 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
                               obs_dtype(envs.single_observation_space))
         source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
                               cfg.trainer.warmup_steps)
+    weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)
     eval_env = lambda: make_env(cfg.env, cfg.seed, train=False)
     if mdp is not None:
         evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,

@@ -75,7 +75,7 @@ class Trainer:
 
     def _learn(self, prev: int) -> None:
         n = self._updates_due(prev)
-        if len(self.replay) < self.cfg.algo.batch_size:
+        if not self.replay.can_sample(self.cfg.algo.batch_size):
             return
         for _ in range(n):
             idx = self.weighting.sample(self.replay, self.cfg.algo.batch_size, self.rng, self.step)

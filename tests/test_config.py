@@ -10,7 +10,7 @@ from conftest import cli
 from discor_platform.__main__ import config_dir
 from discor_platform.config.precheck import group_options, user_groups
 from discor_platform.config.schema import register
-from discor_platform.config.validate import EXACT_ONLY_WEIGHTINGS, validate
+from discor_platform.config.validate import EXACT_ONLY_WEIGHTINGS, SAMPLED_ONLY_WEIGHTINGS, validate
 from discor_platform.tabular import MDP_NAMES
 
 register()
@@ -25,8 +25,10 @@ def _all_options():
 def test_every_option_composes_and_validates(group, option):
     overrides = [f"{group}={option}"]
     exact = ["env=grid16randomobs", "algo=fqi", "trainer=exact"]
-    if (group, option) in (("algo", "fqi"), ("trainer", "exact")) or option in EXACT_ONLY_WEIGHTINGS:
+    if (group, option) in (("algo", "fqi"), ("trainer", "exact")) or option in EXACT_ONLY_WEIGHTINGS + ("onpolicy", "discor_oracle"):
         overrides = exact + overrides  # exact-mode parts need the other two and a tabular env
+    elif option in SAMPLED_ONLY_WEIGHTINGS:
+        overrides += ["env=grid16randomobs", "algo=dqn"]
     elif group == "env" and option in MDP_NAMES:
         overrides += ["algo=dqn"]
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):

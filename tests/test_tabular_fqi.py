@@ -240,10 +240,10 @@ def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
             idx = np.arange(len(table))
             batch = table.get(idx, "cpu")
             returns = []
-            for k in range(1, 101):
+            for k in range(1, 61):
                 w.observe(idx, batch, agent.update(batch, w.weights(idx, batch, agent)), agent)
                 returns.append(ev.evaluate(agent, k)[0]["normalized_return"])
             solve[name].append(_stable_solve_iteration(returns))
     oracle, onpolicy = np.median(solve["discor_oracle"]), np.median(solve["onpolicy"])
-    assert max(solve["discor_oracle"]) < 60, solve
+    assert max(solve["discor_oracle"]) < 50, solve
     assert onpolicy >= 3 * oracle, solve

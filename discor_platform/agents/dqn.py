@@ -73,9 +73,15 @@ class DQN:
         return torch.where(explore, random, greedy).cpu().numpy()
 
     @torch.no_grad()
-    def q_table(self, features: np.ndarray) -> np.ndarray:
-        """Q(s, .) for every state of a tabular MDP, from its feature matrix."""
-        return self.q(torch.as_tensor(features, device=self.device)).double().cpu().numpy()
+    def q_table(self, features: np.ndarray, target: bool = False) -> np.ndarray:
+        """Q(s, .) (or Qbar) for every state of a tabular MDP, from its feature matrix."""
+        net = self.q_target if target else self.q
+        return net(torch.as_tensor(features, device=self.device)).double().cpu().numpy()
+
+    @property
+    def target_version(self) -> int:
+        """Changes exactly when the target network is copied: Qbar is Q_k of sampled FQI."""
+        return self.updates // self.cfg.target_update_period
 
     # ---- what DisCor asks of an agent ----
     def make_error_model(self) -> nn.Module:

@@ -66,9 +66,17 @@ class DisCorOracleConfig(DisCorConfig):
 
 @dataclass
 class OnPolicyConfig(WeightingConfig):
-    """Tabular exact mode: d^{pi_k}, the T-step visitation of the current Boltzmann policy."""
+    """Tabular: d^{pi_k}, the T-step visitation of the current Boltzmann policy (exact mode:
+    over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
     name: str = "onpolicy"
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
+
+
+@dataclass
+class UniformSAConfig(WeightingConfig):
+    """Tabular sampled mode: Unif(s, a), batch weights 1 / mu(s, a) (the buffer's empirical
+    distribution). In exact mode Unif(s, a) is ``uniform``."""
+    name: str = "uniform_sa"
 
 
 @dataclass
@@ -230,7 +238,7 @@ class RunConfig:
 ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig, "fqi": FQIConfig}
 WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig,
                      "discor_oracle": DisCorOracleConfig, "onpolicy": OnPolicyConfig,
-                     "replay": ReplayMixtureConfig}
+                     "replay": ReplayMixtureConfig, "uniform_sa": UniformSAConfig}
 
 
 def register() -> None:

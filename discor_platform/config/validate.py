@@ -104,24 +104,35 @@ def check_weighting(w) -> None:
 
 # Which action spaces each algorithm can act in.
 ALGO_ACTION_TYPES = {"sac": ("continuous",), "dqn": ("discrete",), "fqi": ("discrete",)}
-# Distributions defined through a known model and a full table: tabular exact mode.
-EXACT_ONLY_WEIGHTINGS = ("onpolicy", "replay", "discor_oracle")
+# Distributions defined through a tabular MDP's exact model: where each may run.
+EXACT_ONLY_WEIGHTINGS = ("replay",)
+SAMPLED_ONLY_WEIGHTINGS = ("uniform_sa",)
+MODEL_WEIGHTINGS = ("onpolicy", "discor_oracle", "replay", "uniform_sa")
 
 
 def check_sources(cfg: DictConfig) -> None:
-    """Exact FQI needs an exact model (a tabular env) and the exact source, and vice versa."""
-    algo, source, env, w = cfg.algo.name, cfg.trainer.source, cfg.env, cfg.algo.weighting.name
+    """Exact FQI needs an exact model (a tabular env) and the exact source, and vice versa;
+    the model-based distributions need a tabular env, and some only exist in one mode."""
+    algo, source, env, w = cfg.algo.name, cfg.trainer.source, cfg.env, cfg.algo.weighting
+    tabular = env.suite == "tabular"
     if algo == "fqi" or source == "exact":
-        _require(env.suite == "tabular",
-                 f"{'algo=fqi' if algo == 'fqi' else 'trainer=exact'} needs an exact model, but env={env.name} "
-                 f"is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
+        _require(tabular, f"{'algo=fqi' if algo == 'fqi' else 'trainer=exact'} needs an exact model, but "
+                          f"env={env.name} is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
         _require(algo == "fqi" and source == "exact",
                  "exact mode is algo=fqi with trainer=exact (both); for sampled mode on a tabular env use "
                  "algo=dqn|per_dqn|discor_dqn with the default trainer")
-    if w in EXACT_ONLY_WEIGHTINGS:
-        _require(source == "exact",
-                 f"algo/weighting={w} is defined for tabular exact mode only (algo=fqi trainer=exact); "
-                 f"with algo={algo} use uniform, per or discor")
+    if w.name in MODEL_WEIGHTINGS:
+        _require(tabular, f"algo/weighting={w.name} needs the exact model of a tabular MDP (Q*, d^pi or state "
+                          f"counts), but env={env.name} has none; valid choices here: uniform, per, discor")
+    if w.name in EXACT_ONLY_WEIGHTINGS:
+        _require(source == "exact", f"algo/weighting={w.name} (a mixture of past on-policy visitations) is "
+                                    "exact mode only (algo=fqi trainer=exact); in sampled mode the replay buffer "
+                                    "is algo/weighting=uniform")
+    if w.name in SAMPLED_ONLY_WEIGHTINGS:
+        _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
+                                     "algo/weighting=uniform")
+    if w.name == "onpolicy" and source == "online":
+        _require(not w.states_only, "algo.weighting.states_only is exact mode only")
 
 
 def _tabular_envs():

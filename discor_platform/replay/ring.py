@@ -28,6 +28,9 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
+    def can_sample(self, batch_size: int) -> bool:
+        return self.size >= batch_size
+
     def add(self, obs, action, reward, next_obs, terminated, discount) -> np.ndarray:
         """Add a batch of transitions; returns their indices."""
         n = len(reward)

@@ -21,6 +21,9 @@ class ExactTable:
     def __len__(self) -> int:
         return len(self.state)
 
+    def can_sample(self, batch_size: int) -> bool:
+        return True  # every fit sees the whole table; batch_size is unused
+
     def get(self, idx: np.ndarray, device) -> dict:
         return {"state": torch.as_tensor(self.state[idx], device=device),
                 "action": torch.as_tensor(self.action[idx], device=device)}

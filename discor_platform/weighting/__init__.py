@@ -15,15 +15,16 @@ from typing import Dict
 import torch
 
 
-# Distributions that need an exact model and a full table (tabular exact mode only, for now).
-EXACT_ONLY = ("onpolicy", "replay", "discor_oracle")
-
-
-def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device, exact_mdp=None):
-    if exact_mdp is not None:
+def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact: bool = False):
+    """``mdp``: the exact model of a tabular env (None elsewhere); ``exact``: exact-mode FQI."""
+    if exact:
         from discor_platform.weighting.exact import make_exact_weighting
 
-        return make_exact_weighting(cfg, agent, exact_mdp, device)
+        return make_exact_weighting(cfg, agent, mdp, device)
+    if cfg.name in ("onpolicy", "uniform_sa", "discor_oracle"):
+        from discor_platform.weighting.tabular_sampled import TabularSampled
+
+        return TabularSampled(cfg, agent, mdp, replay, device)
     if cfg.name == "uniform":
         from discor_platform.weighting.uniform import Uniform
 
@@ -31,7 +32,7 @@ def make_weighting(cfg, agent, replay_capacity: int, total_steps: int, device, e
     if cfg.name == "per":
         from discor_platform.weighting.per import PER
 
-        return PER(cfg, replay_capacity, total_steps)
+        return PER(cfg, replay.capacity, total_steps)
     if cfg.name == "discor":
         from discor_platform.weighting.discor import DisCor
 
