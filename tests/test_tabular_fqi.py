@@ -247,3 +247,18 @@ def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
     oracle, onpolicy = np.median(solve["discor_oracle"]), np.median(solve["onpolicy"])
     assert max(solve["discor_oracle"]) < 50, solve
     assert onpolicy >= 3 * oracle, solve
+
+
+def test_monte_carlo_evaluation_agrees_with_the_exact_return():
+    from discor_platform.envs.tabular import TabularEnv
+
+    mdp = build_mdp("grid16randomobs")
+    q_star = mdp.q_star(0.95, 0.1)
+    exact = TabularEvaluator(mdp, "g", 0.95, 0.1, legacy_rollouts=True)
+    mc = TabularEvaluator(mdp, "g", 0.95, 0.1, legacy_rollouts=True, mc_episodes=300,
+                          make_env=lambda: TabularEnv(mdp, legacy_rollouts=True))
+    agent = FixedAgent(q_star, 0.95, 0.1)
+    want = exact.evaluate(agent, 1)[0]["return_mean"]
+    row = mc.evaluate(agent, 1)[0]
+    assert want == pytest.approx(40.848, abs=5e-4) and row["episodes"] == 300
+    assert row["return_mean"] == pytest.approx(want, abs=4 * row["return_std"] / np.sqrt(300) + 1e-6)

@@ -45,16 +45,15 @@ class TabularEvaluator:
         self.last_return = float("nan")
 
     def _monte_carlo(self, pi: np.ndarray) -> List[float]:
-        env, rng, returns = self.make_env(), None, []
+        """Mean of rollouts of pi in the env, each exactly T steps (as the exact return)."""
+        env, returns = self.make_env(), []
         for j in range(self.mc_episodes):
             seed = episode_seed(self.seed, EVAL_STREAM, j)
             _, info = env.reset(seed=seed)
-            rng = np.random.default_rng(seed)
-            ret, done = 0.0, False
-            while not done:
-                a = int(rng.choice(pi.shape[1], p=pi[info["state"]]))
-                _, r, term, trunc, info = env.step(a)
-                ret, done = ret + r, term or trunc
+            rng, ret = np.random.default_rng(seed), 0.0
+            for _ in range(self.mdp.horizon):
+                _, r, _, _, info = env.step(int(rng.choice(pi.shape[1], p=pi[info["state"]])))
+                ret += r
             returns.append(ret)
         return returns
 
