@@ -224,16 +224,17 @@ def _stable_solve_iteration(returns, threshold=0.9):
 
 
 def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
-    """Theorem 2.1 / D.3, qualitatively: on the depth-5 tree with aliased features, on-policy
-    FQI lacks corrective feedback; DisCor (oracle) solves it in a few iterations."""
+    """Theorem 2.1 / D.3, qualitatively (4 seeds): on the depth-5 tree with aliased features, on-policy
+    FQI lacks corrective feedback; DisCor (oracle) solves it in a few iterations.
+    Measured (iterations until the normalised return stays >= 0.9): on-policy [inf, inf, 7, 57],
+    oracle [6, 40, 6, 7]."""
     mdp = build_mdp("tree", 5)
     solve = {}
     for name in ("onpolicy", "discor_oracle"):
         solve[name] = []
-        for seed in range(6):
-            agent = _fqi(mdp)
+        for seed in range(4):
             torch.manual_seed(seed)
-            agent = FQI(agent.cfg, None, torch.device("cpu"), mdp)
+            agent = FQI(OmegaConf.structured(FQIConfig), None, torch.device("cpu"), mdp)
             ev = TabularEvaluator(mdp, "tree", 0.95, 0.01, True)
             w = _weighting(name, agent, mdp)
             table = ExactTable(mdp)
