@@ -56,12 +56,12 @@ class Trainer:
         return self.evaluator.last_return
 
     def _collect(self) -> None:
-        steps, finished = self.source.collect(self.agent, self.step)
+        steps, finished, episodes = self.source.collect(self.agent, self.step)
         for transitions in finished:
             if transitions:
                 idx = self.replay.add(*transitions)
                 self.weighting.on_add(idx)
-        self._episodes.extend(self.source.pop_episodes())
+        self._episodes.extend(episodes)
         self.step += steps
 
     # ---- learning -------------------------------------------------------------------

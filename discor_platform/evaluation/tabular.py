@@ -41,7 +41,7 @@ class TabularEvaluator:
         self.expert_return = expected_return(mdp, boltzmann(self.q_star, alpha), legacy_rollouts)
         self.random_return = expected_return(mdp, np.full((S, A), 1.0 / A), legacy_rollouts)
         self.window = deque([0.0] * SMOOTH_WINDOW, maxlen=SMOOTH_WINDOW)
-        self.prev_q = None
+        self.prev = None  # (|Q - Q*|, d^pi, T Q) of the previous evaluation
         self.last_return = float("nan")
 
     def _monte_carlo(self, pi: np.ndarray) -> List[float]:
@@ -70,26 +70,26 @@ class TabularEvaluator:
             self.window.append(norm)
         d = visitation(self.mdp, pi)
         err = np.abs(Q - self.q_star)
-        tq_err = np.abs(backup(self.mdp, Q, self.gamma, self.alpha) - self.q_star)
+        tq = backup(self.mdp, Q, self.gamma, self.alpha)
+        tq_err = np.abs(tq - self.q_star)
         row = {"step": step, "task": self.task, "episodes": n, "return_mean": ret, "return_std": std,
                "success_rate": "", "normalized_return": norm,
                "normalized_return_smoothed": float(np.mean(self.window)),
                "value_error": float((d * err).sum()),
                "tq_qstar_diff_abs_mean": float(tq_err.mean()), "tq_qstar_diff_abs_max": float(tq_err.max())}
-        if self.prev_q is not None:
-            prev_q, prev_d = self.prev_q
-            bellman_after = np.abs(Q - backup(self.mdp, prev_q, self.gamma, self.alpha))
-            row["corr_visitation_bellman_error"] = _corr(prev_d, bellman_after)
-            row["corr_visitation_value_error_change"] = _corr(prev_d, err - np.abs(prev_q - self.q_star))
-        self.prev_q = (Q, d)
+        if self.prev is not None:
+            prev_err, prev_d, prev_tq = self.prev
+            row["corr_visitation_bellman_error"] = _corr(prev_d, np.abs(Q - prev_tq))
+            row["corr_visitation_value_error_change"] = _corr(prev_d, err - prev_err)
+        self.prev = (err, d, tq)  # what the next evaluation compares against
         self.last_return = ret
         return [row]
 
     def state_dict(self) -> dict:
         return {"last_return": self.last_return, "window": list(self.window),
-                "prev_q": None if self.prev_q is None else [torch.from_numpy(x.copy()) for x in self.prev_q]}
+                "prev": None if self.prev is None else [torch.from_numpy(x.copy()) for x in self.prev]}
 
     def load_state_dict(self, state: dict) -> None:
         self.last_return = float(state["last_return"])
         self.window = deque(state["window"], maxlen=SMOOTH_WINDOW)
-        self.prev_q = None if state["prev_q"] is None else tuple(x.numpy() for x in state["prev_q"])
+        self.prev = None if state["prev"] is None else tuple(x.numpy() for x in state["prev"])

@@ -3,8 +3,6 @@ and its backup is computed exactly, so there is nothing to collect. One trainer 
 FQI iteration; the weighting alone decides the training distribution over the table."""
 from __future__ import annotations
 
-from typing import List
-
 import numpy as np
 import torch
 
@@ -40,10 +38,7 @@ class ExactSource:
         pass
 
     def collect(self, agent, step: int):
-        return 1, []  # one FQI iteration; the table is complete from the start
-
-    def pop_episodes(self) -> List[tuple]:
-        return []
+        return 1, [], []  # one FQI iteration; the table is complete from the start
 
     def state_dict(self) -> dict:
         return {}

@@ -16,7 +16,6 @@ class OnlineSource:
         self.envs, self.spec, self.seed, self.rng = envs, spec, seed, rng
         self.adder, self.warmup_steps = adder, warmup_steps
         self.n_envs = envs.num_envs
-        self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last pop
 
     def _begin_episodes(self, mask: np.ndarray) -> None:
         seeds = [None] * self.n_envs
@@ -43,7 +42,8 @@ class OnlineSource:
         self._begin_episodes(np.ones(n, bool))
 
     def collect(self, agent, step: int):
-        """One step of every env; returns (env steps, finished transitions to store)."""
+        """One step of every env; returns (env steps, finished transitions to store,
+        finished episodes as (return, clean return, success))."""
         if step < self.warmup_steps:
             action = random_actions(self.spec, self.rng, self.n_envs)
         else:
@@ -60,15 +60,10 @@ class OnlineSource:
         self.ep_clean += clean
         self.ep_success |= np.asarray(success, dtype=float) > 0
         self.obs = next_obs.astype(self.obs.dtype)
-        if done.any():
-            for i in np.flatnonzero(done):
-                self._episodes.append((self.ep_return[i], self.ep_clean[i], bool(self.ep_success[i])))
+        episodes = [(self.ep_return[i], self.ep_clean[i], bool(self.ep_success[i])) for i in np.flatnonzero(done)]
+        if episodes:
             self._begin_episodes(done)
-        return self.n_envs, finished
-
-    def pop_episodes(self) -> List[tuple]:
-        out, self._episodes = self._episodes, []
-        return out
+        return self.n_envs, finished, episodes
 
     def state_dict(self) -> dict:
         shape = self.envs.single_action_space.shape
@@ -78,7 +73,6 @@ class OnlineSource:
             "count": torch.from_numpy(self.ep_count.copy()),
             "actions": [torch.from_numpy(np.asarray(a, np.float32).reshape((len(a), *shape))) for a in self.ep_actions],
             "obs": torch.from_numpy(self.obs.copy()),
-            "finished": [list(map(float, e)) for e in self._episodes],
         }
 
     def load_state_dict(self, ep: dict) -> None:
@@ -105,7 +99,6 @@ class OnlineSource:
         if not np.allclose(self.obs, ep["obs"].numpy(), atol=1e-5):
             raise RuntimeError("the environment did not replay to its checkpointed state (it is not "
                                "deterministic given its seed and actions); cannot resume exactly")
-        self._episodes = [tuple(e) for e in ep["finished"]]
 
     def close(self) -> None:
         self.envs.close()

@@ -115,7 +115,10 @@ def soft_q_iteration(mdp: TabularMDP, gamma: float, alpha: float, atol: float = 
 def state_marginals(mdp: TabularMDP, pi: np.ndarray, P: Optional[sp.csr_matrix] = None) -> np.ndarray:
     """Pr(s_t = s) for t = 0..T-1 under pi from rho0: (T, S)."""
     P = mdp.P if P is None else P
-    PT = P.T.tocsr()
+    key = ("P^T", "rollout" if P is mdp.P_rollout else "model")
+    if key not in mdp._cache:  # built once: every evaluation and on-policy weighting needs it
+        mdp._cache[key] = P.T.tocsr()
+    PT = mdp._cache[key]
     d = np.empty((mdp.horizon, mdp.n_states))
     d[0] = mdp.rho0
     for t in range(1, mdp.horizon):  # a loop over time steps only, each a sparse mat-vec
@@ -138,7 +141,7 @@ def expected_return(mdp: TabularMDP, pi: np.ndarray, legacy_rollouts: bool = Tru
 def reachable(mdp: TabularMDP, start: Optional[np.ndarray] = None) -> np.ndarray:
     """Boolean mask of states reachable from the support of rho0 under any actions."""
     A = mdp.n_actions
-    adj = (mdp.P.tocoo())
+    adj = mdp.P.tocoo()
     graph = sp.csr_matrix((np.ones_like(adj.data), (adj.row // A, adj.col)), shape=(mdp.n_states, mdp.n_states))
     seen = (mdp.rho0 > 0) if start is None else start.copy()
     frontier = seen.copy()

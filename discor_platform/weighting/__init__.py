@@ -14,6 +14,8 @@ from typing import Dict
 
 import torch
 
+from discor_platform.config.validate import MODEL_WEIGHTINGS
+
 
 def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact: bool = False):
     """``mdp``: the exact model of a tabular env (None elsewhere); ``exact``: exact-mode FQI."""
@@ -21,7 +23,7 @@ def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact
         from discor_platform.weighting.exact import make_exact_weighting
 
         return make_exact_weighting(cfg, agent, mdp, device)
-    if cfg.name in ("onpolicy", "uniform_sa", "discor_oracle"):
+    if cfg.name in MODEL_WEIGHTINGS:  # validation leaves only the sampled-mode ones here
         from discor_platform.weighting.tabular_sampled import TabularSampled
 
         return TabularSampled(cfg, agent, mdp, replay, device)

@@ -21,6 +21,7 @@ import numpy as np
 import torch
 
 from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
+from discor_platform.weighting.uniform import Uniform
 
 TAU_EPS = 1e-6
 
@@ -32,29 +33,18 @@ def _normalised(w: np.ndarray, device) -> torch.Tensor:
     return torch.as_tensor(w, dtype=torch.float32, device=device)
 
 
-class ExactWeighting:
-    """Every (s, a) is in the exact table; subclasses choose the weights."""
+class ExactWeighting(Uniform):
+    """Every (s, a) is in the exact table; subclasses choose the weights. Stateless and
+    learning nothing from TD errors unless a subclass says otherwise (as Uniform)."""
 
     def __init__(self, cfg, agent, mdp, device):
         self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
-
-    def on_add(self, idx) -> None:
-        pass
 
     def sample(self, replay, batch_size: int, rng, step: int) -> np.ndarray:
         return np.arange(len(replay))
 
     def policy(self) -> np.ndarray:
         return boltzmann(self.agent.q_table(), self.agent.temperature)
-
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
-        return {}
-
-    def state_dict(self) -> dict:
-        return {}
-
-    def load_state_dict(self, state: dict) -> None:
-        pass
 
 
 class ExactUniform(ExactWeighting):
