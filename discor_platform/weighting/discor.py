@@ -37,7 +37,7 @@ class DisCor:
         """The training distribution is a re-weighting of uniform replay: nothing to track."""
 
     def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
-        return rng.integers(0, len(replay), size=batch_size)
+        return replay.sample_uniform(rng, batch_size)
 
     def _delta(self, model, obs, action) -> torch.Tensor:
         return self.output(model(obs, action))  # [n_critics, B]

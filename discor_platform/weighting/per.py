@@ -20,7 +20,9 @@ class PER:
         self.tree = SumTree(capacity)
         self.max_priority = 1.0
         self.beta = self.beta0
-        self.size = 0  # filled leaves: the N of the importance weights
+        self.size = 0  # leaves [0, size) may hold transitions (per-task rings leave gaps)
+        self.stored = np.zeros(capacity, bool)
+        self.n = 0     # transitions stored: the N of the importance weights
 
     def beta_at(self, step: int) -> float:
         if not self.anneal:
@@ -30,6 +32,8 @@ class PER:
     def on_add(self, idx: np.ndarray) -> None:
         self.tree.set(idx, self.max_priority)
         self.size = max(self.size, int(np.max(idx)) + 1)
+        self.n += int((~self.stored[idx]).sum())
+        self.stored[idx] = True
 
     def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
         self.beta = self.beta_at(step)
@@ -37,7 +41,7 @@ class PER:
 
     def importance_weights(self, idx: np.ndarray) -> np.ndarray:
         prob = self.tree.get(idx) / self.tree.total
-        w = (self.size * prob) ** (-self.beta)
+        w = (self.n * prob) ** (-self.beta)
         return w / w.max()
 
     def weights(self, idx, batch, agent) -> torch.Tensor:
@@ -57,9 +61,12 @@ class PER:
 
     def state_dict(self) -> dict:
         return {"leaves": torch.from_numpy(self.tree.leaves(self.size)), "max_priority": self.max_priority,
-                "beta": self.beta}
+                "beta": self.beta, "stored": torch.from_numpy(self.stored[: self.size].copy())}
 
     def load_state_dict(self, state: dict) -> None:
         self.tree.load_leaves(state["leaves"].numpy())
         self.size = len(state["leaves"])
+        self.stored[:] = False
+        self.stored[: self.size] = state["stored"].numpy() if "stored" in state else True
+        self.n = int(self.stored.sum())
         self.max_priority, self.beta = float(state["max_priority"]), float(state["beta"])

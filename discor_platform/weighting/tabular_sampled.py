@@ -57,7 +57,7 @@ class TabularSampled:
         np.add.at(self.counts, sa, 1)
 
     def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
-        return rng.integers(0, len(replay), size=batch_size)
+        return replay.sample_uniform(rng, batch_size)
 
     def _tables(self):
         """(Q_k, pi_k, d^{pi_k}) from the agent's target network, recomputed when it is copied."""

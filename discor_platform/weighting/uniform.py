@@ -12,7 +12,7 @@ class Uniform:
         pass
 
     def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
-        return rng.integers(0, len(replay), size=batch_size)
+        return replay.sample_uniform(rng, batch_size)
 
     def weights(self, idx, batch, agent) -> torch.Tensor:
         n = batch["reward"].shape[0]
