@@ -17,11 +17,12 @@ from discor_platform import rundir
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import validate
-from discor_platform.envs import make_env, make_train_vector, obs_dtype, spec_of
+from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.evaluation.episodes import EpisodeEvaluator
 from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.replay.frames import FrameReplay
 from discor_platform.replay.nstep import NStepAdder
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.sources.exact import ExactSource, ExactTable
@@ -89,11 +90,21 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         raise
 
 
+def _make_replay(algo, spec, dtype):
+    action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
+    action_dtype = np.int64 if spec.action_type == "discrete" else np.float32
+    if dtype == np.uint8 and len(spec.obs_shape) == 3:  # stacked frames: each frame stored once
+        return FrameReplay(algo.replay_size, spec.obs_shape, action_shape, action_dtype, algo.frame_slack)
+    return ReplayBuffer(algo.replay_size, spec.obs_shape, action_shape, action_dtype, dtype,
+                        n_tasks=spec.num_tasks, task_balanced=algo.task_balanced)
+
+
 def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:
     _seed_everything(cfg, _threads(cfg, hydra_cfg))
     info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
     exact = cfg.trainer.source == "exact"
+    prepare_env(cfg.env, cfg.seed, run_dir)
     envs = None if exact else make_train_vector(cfg.env, cfg.seed)
     probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
     spec = spec_of(cfg.env, probe)
@@ -103,14 +114,11 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     if exact:
         replay, source = ExactTable(mdp), ExactSource()
     else:
-        action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
-        replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, action_shape,
-                              np.int64 if spec.action_type == "discrete" else np.float32,
-                              obs_dtype(envs.single_observation_space))
+        replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
         source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
                               cfg.trainer.warmup_steps)
     weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)
-    eval_env = lambda: make_env(cfg.env, cfg.seed, train=False)
+    eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)
     if mdp is not None:
         evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
                                      cfg.env.mc_eval_episodes, eval_env, cfg.seed)
@@ -147,6 +155,7 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
         for sink in sinks:
             sink.close()
         source.close()
+        getattr(evaluator, "close", lambda: None)()
         if exact:
             probe.close()
     info.update(status="finished", end_time=now(), step=trainer.step, updates=trainer.updates)

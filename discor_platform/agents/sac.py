@@ -44,12 +44,23 @@ class SAC:
         self.actor = TanhGaussianActor(obs_dim, act_dim, hidden, cfg.log_std_min, cfg.log_std_max).to(device)
         self.critic = StateActionEnsemble(self.n_critics, obs_dim, act_dim, hidden).to(device)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self.log_alpha = torch.tensor(math.log(cfg.init_alpha), device=device, requires_grad=bool(cfg.learn_alpha))
+        # MT-SAC: one temperature per task (the task read from the observation's one-hot),
+        # else a scalar.
+        self.n_tasks = int(spec.num_tasks) if cfg.per_task_alpha and spec.num_tasks > 1 else 1
+        shape = (self.n_tasks,) if self.n_tasks > 1 else ()
+        self.log_alpha = torch.full(shape, math.log(cfg.init_alpha), device=device, requires_grad=bool(cfg.learn_alpha))
         self.target_entropy = float(-act_dim if cfg.target_entropy is None else cfg.target_entropy)
         # foreach kernels: one launch per step for all parameters, not one per tensor.
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr, foreach=True)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.critic_lr, foreach=True)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.alpha_lr) if cfg.learn_alpha else None
+
+    def _alpha(self, obs: torch.Tensor):
+        """(alpha per sample [B] or a scalar, log alpha per sample or the scalar)."""
+        if self.n_tasks == 1:
+            return self.log_alpha.detach().exp(), self.log_alpha
+        log_alpha = self.log_alpha[obs[:, -self.n_tasks:].argmax(1)]
+        return log_alpha.detach().exp(), log_alpha
 
     def q_values(self, critic: nn.Module, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return critic(obs, action)  # [n_critics, B]
@@ -79,7 +90,7 @@ class SAC:
     def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
         obs, action, next_obs = batch["obs"].flatten(1), batch["action"], batch["next_obs"].flatten(1)
         B = obs.shape[0]
-        alpha = self.log_alpha.detach().exp()
+        alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
         # One actor pass serves the target (s', under no-grad use) and the policy loss (s).
         pi_action, log_prob = self.actor.sample(torch.cat([obs, next_obs]))
@@ -105,7 +116,7 @@ class SAC:
 
         info = {}
         if self.alpha_opt is not None:
-            alpha_loss = L.alpha_loss(self.log_alpha, log_prob[:B], self.target_entropy)
+            alpha_loss = L.alpha_loss(log_alpha, log_prob[:B], self.target_entropy)
             self.alpha_opt.zero_grad(set_to_none=True)
             alpha_loss.backward()
             self.alpha_opt.step()
@@ -116,7 +127,7 @@ class SAC:
         info.update(
             critic_loss=critic_loss.detach(),
             actor_loss=actor_loss.detach(),
-            alpha=alpha,
+            alpha=alpha.mean(),
             entropy=-log_prob[:B].detach().mean(),
             q_mean=q.detach().mean(),
             target_mean=target.mean(),

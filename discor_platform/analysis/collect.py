@@ -77,6 +77,8 @@ def load_run(path: Path) -> Run:
     missing = set(EVAL_COLUMNS) - set(ev.columns)
     if missing:
         raise ValueError(f"eval.csv lacks columns {sorted(missing)}")
+    # A multi-task run's derived mean-over-tasks row: the aggregates recompute it.
+    ev = ev[ev["task"].astype(str) != "mean"].reset_index(drop=True)
     train = pd.read_csv(path / "train.csv") if (path / "train.csv").is_file() and (path / "train.csv").stat().st_size else None
     label = {"experiment": str(cfg.get("experiment") or "default"), "suite": str(cfg["env"]["suite"]),
              "env": str(info.get("env") or cfg["env"]["name"]), "algo": str(info.get("algo") or cfg["algo"]["name"]),

@@ -97,6 +97,13 @@ class AlgoConfig:
     replay_size: int = 1_000_000
     # n-step returns: targets sum n discounted rewards and bootstrap with gamma^n.
     n_step: int = 1
+    # Multi-task envs (MT10/MT50): each batch takes B / T transitions from every task's
+    # replay ring instead of B uniform over all. It shapes the uniform draws of uniform
+    # replay and DisCor; PER draws by priority over all tasks' transitions regardless.
+    task_balanced: bool = False
+    # Image observations (Atari): frame slots beyond one per transition, as a fraction of
+    # the capacity, for each episode's first frames (stacks are assembled at sampling time).
+    frame_slack: float = 0.0625
     weighting: Any = MISSING
 
 
@@ -113,6 +120,8 @@ class SACConfig(AlgoConfig):
     target_entropy: Optional[float] = None
     log_std_min: float = -20.0
     log_std_max: float = 2.0
+    # Multi-task envs: one learned entropy temperature per task (MT-SAC); false: one shared.
+    per_task_alpha: bool = True
 
 
 @dataclass
@@ -195,6 +204,24 @@ class TabularEnvConfig(EnvConfig):
 
 
 @dataclass
+class AtariEnvConfig(EnvConfig):
+    """An Atari 2600 game through ale-py (discor_platform/envs/atari.py): the paper's and
+    Dopamine's protocol by default."""
+    suite: str = "atari"
+    id: str = "ale"
+    action_type: str = "discrete"
+    game: str = "pong"                # any ALE ROM id: pong, breakout, asterix, ...
+    sticky_actions: float = 0.25      # repeat-action probability (Machado et al. 2018)
+    frame_skip: int = 4
+    frame_stack: int = 4
+    full_action_space: bool = False   # Dopamine: the game's minimal action set
+    # Train on rewards clipped to [-1, 1]; evaluation and logged returns are whole-game scores.
+    clip_reward: bool = True
+    # None: 27,000 agent steps (108k frames).
+    max_episode_steps: Optional[int] = None
+
+
+@dataclass
 class TrainerConfig:
     # online: step environments (every suite); exact: every (s, a) of a tabular MDP, one
     # trainer step = one FQI iteration (algo=fqi).
@@ -252,5 +279,6 @@ def register() -> None:
         cs.store(group="algo/weighting", name=f"{name}_schema", node=node)
     cs.store(group="env", name="env_schema", node=EnvConfig)
     cs.store(group="env", name="tabular_env_schema", node=TabularEnvConfig)
+    cs.store(group="env", name="atari_env_schema", node=AtariEnvConfig)
     cs.store(group="trainer", name="trainer_schema", node=TrainerConfig)
     cs.store(group="logger", name="logger_schema", node=LoggerConfig)

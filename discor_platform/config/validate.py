@@ -75,6 +75,7 @@ def check_ranges(cfg: DictConfig) -> None:
         _require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
     check_weighting(a.weighting)
     _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
+    _require(a.frame_slack >= 0, f"algo.frame_slack must be >= 0, got {a.frame_slack}")
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
     _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
              f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")

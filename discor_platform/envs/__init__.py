@@ -12,7 +12,7 @@ import numpy as np
 
 from discor_platform.config.validate import ConfigError
 
-SUITES = ("classic", "mujoco", "metaworld", "tabular")
+SUITES = ("classic", "mujoco", "metaworld", "metaworld_mt", "atari", "tabular")
 
 
 @dataclass(frozen=True)
@@ -25,6 +25,9 @@ class EnvSpec:
     tasks: List[str]
     has_success: bool
     max_episode_steps: int
+    # Multi-task suites: env i is task i and its observation ends with a one-hot of width
+    # num_tasks (agents read the task from it); 1 for single-task suites.
+    num_tasks: int = 1
 
 
 def _suite(cfg):
@@ -37,8 +40,20 @@ def check_env_config(cfg) -> None:
     _suite(cfg).check(cfg)
 
 
-def make_env(cfg, seed: int, train: bool) -> gym.Env:
-    env = _suite(cfg).make(cfg, seed, train)
+def is_multi_task(cfg) -> bool:
+    return getattr(_suite(cfg), "MULTI_TASK", False)
+
+
+def prepare_env(cfg, seed: int, run_dir) -> None:
+    """Once-per-run work of a suite (MT50's goal sampling), kept in the run directory."""
+    prepare = getattr(_suite(cfg), "prepare", None)
+    if prepare is not None:
+        prepare(cfg, seed, run_dir)
+
+
+def make_env(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
+    """One env; ``index`` is the task of a multi-task suite (ignored by the others)."""
+    env = _suite(cfg).make(cfg, seed, train, index)
     if isinstance(env.action_space, gym.spaces.Box):
         # Agents act in [-1, 1]^d; the env's own bounds are applied here, once.
         ones = np.ones(env.action_space.shape, np.float32)
@@ -47,6 +62,10 @@ def make_env(cfg, seed: int, train: bool) -> gym.Env:
         from discor_platform.envs.wrappers import RewardNoise
 
         env = RewardNoise(env, cfg.reward_noise_std)
+    if train and cfg.get("clip_reward", False):
+        from discor_platform.envs.wrappers import ClipReward
+
+        env = ClipReward(env)
     return env
 
 
@@ -66,8 +85,9 @@ def spec_of(cfg, env: gym.Env) -> EnvSpec:
         action_dim=dim,
         action_low=low,
         action_high=high,
-        tasks=[cfg.task or cfg.name],
+        tasks=_suite(cfg).task_names(cfg) if is_multi_task(cfg) else [cfg.task or cfg.name],
         has_success=_suite(cfg).HAS_SUCCESS,
+        num_tasks=len(_suite(cfg).task_names(cfg)) if is_multi_task(cfg) else 1,
         max_episode_steps=int(env.spec.max_episode_steps) if env.spec and env.spec.max_episode_steps else 0,
     )
 
@@ -83,7 +103,9 @@ def episode_seed(seed: int, stream: int, *index: int) -> int:
 
 def make_train_vector(cfg, seed: int) -> gym.vector.SyncVectorEnv:
     # Autoreset off: the trainer resets finished envs itself, each with its episode seed.
-    fns = [lambda: make_env(cfg, seed, train=True) for _ in range(cfg.num_envs)]
+    # Multi-task suites: env i runs task i.
+    multi = is_multi_task(cfg)
+    fns = [lambda i=i: make_env(cfg, seed, train=True, index=i if multi else 0) for i in range(cfg.num_envs)]
     return gym.vector.SyncVectorEnv(fns, autoreset_mode=gym.vector.AutoresetMode.DISABLED)
 
 

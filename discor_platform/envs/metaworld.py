@@ -32,15 +32,21 @@ def check(cfg) -> None:
 
 
 class SeededGoals(gym.Wrapper):
-    """Choose the episode's goal variation from the reset seed."""
+    """Choose the episode's goal variation (one of ``tasks``, MetaWorld Task records) from
+    the reset seed. Without ``tasks``: those of the MT1 task sampler inside ``env``, whose
+    own sampling is switched off."""
 
-    def __init__(self, env: gym.Env):
+    def __init__(self, env: gym.Env, tasks=None):
         super().__init__(env)
-        sampler = env
-        while not hasattr(sampler, "toggle_sample_tasks_on_reset"):
-            sampler = sampler.env
-        sampler.toggle_sample_tasks_on_reset(False)
-        self._tasks = sampler.tasks
+        if tasks is None:
+            sampler = env
+            while not hasattr(sampler, "toggle_sample_tasks_on_reset"):
+                sampler = sampler.env
+            sampler.toggle_sample_tasks_on_reset(False)
+            tasks = sampler.tasks
+        else:
+            env.unwrapped.set_task(tasks[0])
+        self._tasks = list(tasks)
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
@@ -49,7 +55,7 @@ class SeededGoals(gym.Wrapper):
         return self.env.reset(seed=seed, options=options)
 
 
-def make(cfg, seed: int, train: bool) -> gym.Env:
+def make(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     import metaworld  # noqa: F401  (registers the Meta-World/* ids)
 
     env = gym.make(cfg.id, env_name=cfg.task, seed=seed, max_episode_steps=cfg.max_episode_steps)

@@ -18,5 +18,5 @@ def check(cfg) -> None:
         raise ConfigError(f"env.id={cfg.id!r} is not registered; MuJoCo ids: {', '.join(IDS)}")
 
 
-def make(cfg, seed: int, train: bool) -> gym.Env:
+def make(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     return gym.make(cfg.id, max_episode_steps=cfg.max_episode_steps)

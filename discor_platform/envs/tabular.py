@@ -50,7 +50,7 @@ def model(cfg):
     return build_mdp(cfg.id, int(cfg.depth) if cfg.id == "tree" else 5)
 
 
-def make(cfg, seed: int, train: bool) -> gym.Env:
+def make(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     mdp = model(cfg)
     steps = cfg.max_episode_steps or mdp.horizon
     return gym.wrappers.TimeLimit(TabularEnv(mdp, cfg.legacy_rollouts), max_episode_steps=steps)

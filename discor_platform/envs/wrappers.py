@@ -24,3 +24,13 @@ class RewardNoise(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         info = dict(info, clean_reward=float(reward))
         return obs, float(reward) + self.std * float(self._rng.standard_normal()), terminated, truncated, info
+
+
+class ClipReward(gym.Wrapper):
+    """Train on sign-clipped rewards in [-1, 1] (DQN on Atari); the game's reward stays in
+    ``info["clean_reward"]`` so the logged returns are whole-game scores."""
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        info = dict(info, clean_reward=float(reward))
+        return obs, float(np.clip(reward, -1.0, 1.0)), terminated, truncated, info
