@@ -23,7 +23,8 @@ def _all_options():
 
 @pytest.mark.parametrize("group,option", _all_options())
 def test_every_option_composes_and_validates(group, option):
-    overrides = [f"{group}={option}"]
+    # debug and variant are appended to the defaults list (+debug=smoke), not chosen
+    overrides = [f"{'+' if group in ('debug', 'variant') else ''}{group}={option}"]
     exact = ["env=grid16randomobs", "algo=fqi", "trainer=exact"]
     if (group, option) in (("algo", "fqi"), ("trainer", "exact")) or option in EXACT_ONLY_WEIGHTINGS + ("onpolicy", "discor_oracle"):
         overrides = exact + overrides  # exact-mode parts need the other two and a tabular env
@@ -38,7 +39,9 @@ def test_every_option_composes_and_validates(group, option):
             cfg = compose("config", overrides=overrides + ["env=cartpole"])
         elif cfg.env.action_type == "discrete" and cfg.algo.name not in ("dqn", "fqi"):
             cfg = compose("config", overrides=overrides + ["algo=dqn"])
-    if cfg.env.suite == "metaworld":
+    if cfg.env.suite == "atari":
+        pytest.importorskip("ale_py", reason="the atari extra is not installed")
+    if cfg.env.suite in ("metaworld", "metaworld_mt"):
         pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
     if cfg.env.suite == "mujoco":
         pytest.importorskip("mujoco", reason="the mujoco extra is not installed")
@@ -60,7 +63,9 @@ BAD = [
     (["algo=discor_sac", "algo.weighting.output=exp"], "valid choices: linear, softplus, relu"),
     (["algo=per_sac", "algo.weighting.critic_reduce=min"], "valid choices: mean, max"),
     (["algo/weighting=per", "algo.weighting.beta0=2"], "algo.weighting.beta0 must be in [0, 1]"),
-    (["env=pendulm"], "valid choices: ant, cartpole"),
+    (["env=pendulm"], "valid choices: ant, asterix, atari, breakout, cartpole"),
+    (["env=atari", "algo=dqn", "env.game=pongg"], "env.game='pongg' is not an ALE game (did you mean 'pong'?)"),
+    (["env=mt10", "env.num_envs=3"], "env.num_envs=3: MT10 steps one env per task, so it must be 10"),
     (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
     (["+typo=1"], "unknown key 'typo'"),
     (["+algo.batch_sise=3"], "unknown key 'algo.batch_sise' (did you mean 'batch_size'?)"),

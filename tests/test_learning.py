@@ -1,4 +1,5 @@
-"""Learning checks with budgets and thresholds measured over 10 seeds on this 2-core CPU.
+"""Learning checks with budgets and thresholds measured over 10 seeds on this 2-core CPU
+(the three runs go two at a time with one torch thread each).
 
 - SAC on Pendulum, the quickstart preset (6000 env steps, 128x128): final evaluation
   returns of seeds 0-9: -169, -217, -124, -176, -207, -97, -124, -173, -122, -194
@@ -12,8 +13,10 @@
   120; a random policy scores about 22, a constant one 9).
 """
 import csv
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import pytest
 
 from conftest import cli, run_dirs
 
@@ -23,26 +26,43 @@ DQN_CARTPOLE = ["env=cartpole", "algo=dqn", "algo.optimizer=adam", "algo.lr=5e-4
                 "trainer.total_steps=10000", "trainer.eval_every=1000", "trainer.eval_episodes=10"]
 
 
+RUNS = {
+    "sac": ["experiment=quickstart", "algo=sac", "seed=3"],
+    "discor_sac": ["experiment=quickstart", "algo=discor_sac", "seed=4"],
+    "dqn": DQN_CARTPOLE + ["seed=5"],
+}
+
+
 def _eval(workdir, args):
-    cli(args + ["trainer.progress_bar=false"], workdir, timeout=600)
+    cli(args + ["trainer.progress_bar=false", "threads=1"], workdir, timeout=900)
     (run_dir,) = run_dirs(workdir)
     with open(run_dir / "eval.csv") as f:
         return [(int(r["step"]), float(r["return_mean"])) for r in csv.DictReader(f)]
 
 
-def test_sac_learns_pendulum(workdir):
-    rows = _eval(workdir, ["experiment=quickstart", "algo=sac", "seed=3"])
+@pytest.fixture(scope="module")
+def curves(tmp_path_factory):
+    """The three runs, two at a time with one thread each (the 2 cores, no oversubscription)."""
+    def one(name):
+        return name, _eval(tmp_path_factory.mktemp(name), RUNS[name])
+
+    with ThreadPoolExecutor(2) as pool:  # the longest first
+        return dict(pool.map(one, ["discor_sac", "sac", "dqn"]))
+
+
+def test_sac_learns_pendulum(curves):
+    rows = curves["sac"]
     assert rows[-1][0] == 6000
     assert rows[-1][1] > -400.0, f"final evaluation return {rows[-1][1]:.1f} (first {rows[0][1]:.1f})"
 
 
-def test_discor_sac_learns_pendulum(workdir):
-    rows = _eval(workdir, ["experiment=quickstart", "algo=discor_sac", "seed=4"])
+def test_discor_sac_learns_pendulum(curves):
+    rows = curves["discor_sac"]
     assert rows[-1][1] > -400.0, f"final evaluation return {rows[-1][1]:.1f} (first {rows[0][1]:.1f})"
 
 
-def test_dqn_learns_cartpole(workdir):
-    rows = _eval(workdir, DQN_CARTPOLE + ["seed=5"])
+def test_dqn_learns_cartpole(curves):
+    rows = curves["dqn"]
     late = [ret for step, ret in rows if step >= 3000]
     assert len(late) == 8
     assert np.mean(late) > 120.0, f"evaluation returns {[round(r) for _, r in rows]}"

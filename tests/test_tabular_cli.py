@@ -1,6 +1,7 @@
 """The tabular suite through the real CLI: exact and sampled mode in the generic trainer,
 the presets end to end (with their report), exact resume, and bad input."""
 import csv
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pandas as pd
@@ -82,16 +83,31 @@ def test_tabular_presets_cover_the_paper_comparison():
     assert set(motivation["algo.network"]) == {"mlp", "tabular"}
 
 
-@pytest.mark.parametrize("preset,narrow", [
-    ("tabular_exact", ["env=sparsegraph", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=2",
-                       "algo.max_project_steps=20"]),
-    ("tabular_motivation", ["seed=1", "trainer.total_steps=2", "algo.max_project_steps=20"]),
-    ("tabular_sampled", ["env=cliffwalk", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=64",
-                         "trainer.updates_per_step=0.5"]),
-])
-def test_tabular_preset_runs_end_to_end_with_its_report(workdir, preset, narrow):
-    """The whole preset, narrowed on the command line to one value of some swept keys."""
-    cli([f"experiment={preset}"] + narrow, workdir, timeout=600)
+PRESET_RUNS = {
+    "tabular_exact": ["env=sparsegraph", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=2",
+                      "algo.max_project_steps=20"],
+    "tabular_motivation": ["seed=1", "trainer.total_steps=2", "algo.max_project_steps=20"],
+    "tabular_sampled": ["env=cliffwalk", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=64",
+                        "trainer.updates_per_step=0.5"],
+}
+
+
+@pytest.fixture(scope="module")
+def preset_runs(tmp_path_factory):
+    """Each whole preset, narrowed on the command line to one value of some swept keys; two
+    at a time (the presets run with one thread)."""
+    def one(preset):
+        cwd = tmp_path_factory.mktemp(preset)
+        cli([f"experiment={preset}"] + PRESET_RUNS[preset], cwd, timeout=600)
+        return preset, cwd
+
+    with ThreadPoolExecutor(2) as pool:
+        return dict(pool.map(one, PRESET_RUNS))
+
+
+@pytest.mark.parametrize("preset", sorted(PRESET_RUNS))
+def test_tabular_preset_runs_end_to_end_with_its_report(preset_runs, preset):
+    workdir = preset_runs[preset]
     runs = run_dirs(workdir)
     assert len(runs) == 6
     assert all(_rows(r / "eval.csv")[-1]["value_error"] for r in runs)

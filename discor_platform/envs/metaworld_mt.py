@@ -52,17 +52,16 @@ def _cache_file(cfg, seed: int, run_dir: Path) -> Path:
 def prepare(cfg, seed: int, run_dir: Optional[Path]) -> None:
     """Build (or read back from ``run_dir``) the benchmark's goal variations, once."""
     key = (cfg.id, seed)
-    if key in _TASKS:
-        return
     path = _cache_file(cfg, seed, run_dir) if run_dir is not None else None
-    if path is not None and path.exists():
+    if key not in _TASKS and path is not None and path.exists():
         with open(path, "rb") as f:
             _TASKS[key] = pickle.load(f)
         return
-    import metaworld
+    if key not in _TASKS:
+        import metaworld
 
-    _TASKS[key] = list(getattr(metaworld, cfg.id)(seed=seed).train_tasks)
-    if path is not None:
+        _TASKS[key] = list(getattr(metaworld, cfg.id)(seed=seed).train_tasks)
+    if path is not None and not path.exists():
         tmp = path.with_suffix(".tmp")
         with open(tmp, "wb") as f:
             pickle.dump(_TASKS[key], f)

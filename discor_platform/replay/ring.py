@@ -51,7 +51,7 @@ class ReplayBuffer:
         """The task index of each observation: the arg-max of its trailing one-hot."""
         if self.n_tasks == 1:
             return np.zeros(len(obs), np.int64)
-        return np.asarray(obs).reshape(len(obs), -1)[:, -self.n_tasks:].argmax(1)
+        return np.asarray(obs)[:, -self.n_tasks:].argmax(1)
 
     def add(self, obs, action, reward, next_obs, terminated, discount) -> np.ndarray:
         """Add a batch of transitions; returns their indices."""
