@@ -3,6 +3,8 @@
 # (15M agent steps), 3 seeds drawn from [10, 10000] (paper: Pong 17 / 17 / 19, Breakout
 # 37 / 175 / 47). The three variants are conf/variant/*.yaml. Runs: 2 x 3 x 3 = 18; cost as
 # experiment=atari (~100 GPU-hours in all).
+# GPU-hours are estimates from typical GPU update rates (no GPU was measured here); CPU
+# figures are measured on this 2-core machine.
 defaults:
   - override /env: pong
   - override /algo: dqn

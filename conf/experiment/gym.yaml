@@ -3,7 +3,10 @@
 # 4 seeds drawn from [10, 10000], SAC's MuJoCo protocol ([256, 256], batch 256, 10k random
 # warm-up steps), 1M env steps. (AFM, the paper's fourth method here, is a later issue.)
 # Runs: 3 x 3 x 4 = 36. Cost: ~1-2 GPU-hours per run, ~50 GPU-hours in all; this 2-core
-# CPU does ~75 SAC updates/s: ~4 days per run.
+# CPU does ~75 SAC updates/s (benchmarks/sac_throughput.py): ~4 h per run (DisCor ~1.3x),
+# ~7 days for the sweep.
+# GPU-hours are estimates from typical GPU update rates (no GPU was measured here); CPU
+# figures are measured on this 2-core machine.
 defaults:
   - override /env: halfcheetah
   - override /algo: sac

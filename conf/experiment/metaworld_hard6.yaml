@@ -4,8 +4,10 @@
 # (numpy default_rng(2020)), Q and policy [256, 256, 256], batch 128, 1000 random warm-up
 # steps, 1M env steps each.
 # Runs: 6 tasks x 3 algorithms x 4 seeds = 72. Cost: one run is 1M SAC updates (DisCor
-# ~1.3x): ~1.5-3 GPU-hours, so ~150 GPU-hours in all; on this 2-core CPU ~60 updates/s, i.e.
-# ~5 days per run: CPU is for +debug=smoke only.
+# ~1.3x): ~1.5-3 GPU-hours, so ~150 GPU-hours in all; on this 2-core CPU ~60 updates/s
+# (3 hidden layers, batch 128): ~5 h per run, ~2 weeks for the sweep.
+# GPU-hours are estimates from typical GPU update rates (no GPU was measured here); CPU
+# figures are measured on this 2-core machine.
 defaults:
   - override /env: hammer
   - override /algo: sac
