@@ -65,6 +65,7 @@ BAD = [
     (["algo/weighting=per", "algo.weighting.beta0=2"], "algo.weighting.beta0 must be in [0, 1]"),
     (["env=pendulm"], "valid choices: ant, asterix, atari, breakout, cartpole"),
     (["env=atari", "algo=dqn", "env.game=pongg"], "env.game='pongg' is not an ALE game (did you mean 'pong'?)"),
+    (["experiment=atari", "debug=smoke"], "debug is appended to the defaults, write +debug=smoke (valid choices: smoke)"),
     (["env=mt10", "env.num_envs=3"], "env.num_envs=3: MT10 steps one env per task, so it must be 10"),
     (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
     (["+typo=1"], "unknown key 'typo'"),

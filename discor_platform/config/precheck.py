@@ -65,12 +65,19 @@ def _one_line(err: Exception) -> str:
     return "; ".join(lines[:2])
 
 
+# Groups with no default in config.yaml: a choice is appended to the defaults list.
+APPENDED_GROUPS = ("debug", "variant")
+
+
 def _check_groups(parsed) -> None:
     groups = user_groups()
     for ov in parsed:
         key = ov.get_key_element().lstrip("+~")
         if key not in groups or ov.is_delete():
             continue
+        if key in APPENDED_GROUPS and not ov.get_key_element().startswith("+"):
+            raise ConfigError(f"{key} is appended to the defaults, write +{ov.input_line} "
+                              f"(valid choices: {', '.join(group_options(key))})")
         options = group_options(key)
         values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [ov.get_value_element_as_str()]
         for v in values:
@@ -125,7 +132,7 @@ def print_help(config_dir: str) -> None:
             "       python -m discor_platform -m env=pendulum seed=0,1,2      (a local sweep)",
             "       python -m discor_platform experiment=quickstart",
             "",
-            "Config groups (group=option):",
+            "Config groups (group=option; debug and variant are appended with +, e.g. +debug=smoke):",
         ]
         for g in sorted(user_groups()):
             lines.append(f"  {g}: {', '.join(group_options(g))}")
