@@ -44,6 +44,20 @@ def _job(cfg: DictConfig) -> None:
         sys.exit(128 + stop.signum)
 
 
+def _register_slurm_launcher() -> None:
+    """Our SLURM launcher (runs_per_job) registered by hand: Hydra's plugin scan does not see
+    an editable install's part of the hydra_plugins namespace (it does see a wheel's)."""
+    import importlib.util
+
+    if importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
+        return  # the slurm extra is not installed; hydra/launcher=slurm then says so
+    from hydra.core.plugins import Plugins
+
+    from hydra_plugins.discor_platform_launcher.packed_slurm import PackedSlurmLauncher
+
+    Plugins.instance().register(PackedSlurmLauncher)
+
+
 def main() -> None:
     from discor_platform.config.precheck import precheck, print_help
     from discor_platform.config.schema import register
@@ -52,6 +66,7 @@ def main() -> None:
 
     register()
     register_resolver()
+    _register_slurm_launcher()
     argv = sys.argv[1:]
     if "--help" in argv or "-h" in argv:
         print_help(config_dir())

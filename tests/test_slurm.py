@@ -55,6 +55,21 @@ def test_sweep_runs_as_a_job_array_and_ends_with_its_report(workdir):
     assert index.read_text().count('class="run"') == 4
 
 
+def test_several_runs_share_one_array_task_with_runs_per_job(workdir):
+    cli(["-m", *SLURM, "hydra.launcher.runs_per_job=2", "algo=sac,discor_sac", "seed=0,1"] + TINY
+        + ["trainer.total_steps=200"], workdir, env=ENV)
+    dirs = run_dirs(workdir)
+    infos = [json.loads((d / "run.json").read_text()) for d in dirs]
+    assert len(dirs) == 4 and all(i["status"] == "finished" for i in infos)
+    (array,) = {i["slurm_array_job_id"] for i in infos}
+    assert sorted(i["slurm_array_task_id"] for i in infos) == ["0", "0", "1", "1"]  # 2 tasks, 2 runs each
+    states = _sacct_states()
+    assert sorted(k for k in states if k.startswith(f"{array}_")) == [f"{array}_0", f"{array}_1"]
+    assert [states[f"{array}_{k}"] for k in range(2)] == ["COMPLETED"] * 2
+    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
+    assert index.read_text().count('class="run"') == 4
+
+
 # scontrol requeue: SLURM's pre-emption path (SIGTERM, then the job is queued again);
 # USR2: the time-limit warning submitit asks SLURM for, on which submitit requeues the job.
 INTERRUPTIONS = {"preemption": (["scontrol", "requeue"], "SIGTERM"),

@@ -4,8 +4,10 @@
 # A sweep becomes one job array. Pre-emption / time limit: SLURM signals the job
 # (USR2, signal_delay_s before the end), the run checkpoints, submitit requeues it and the
 # requeued job resumes from the checkpoint. A job that raises is reported failed.
+# runs_per_job > 1 packs several runs into one array task (run in turn; a requeue skips
+# the finished ones), for sweeps of many short runs (hydra_plugins/discor_platform_launcher).
 defaults:
-  - submitit_slurm
+  - discor_slurm
 
 partition: null            # --partition
 account: null              # --account
@@ -22,3 +24,4 @@ signal_delay_s: 120        # checkpoint this long before the time limit
 max_num_timeout: 20        # time-limit requeues allowed per job
 submitit_folder: ${hydra.sweep.dir}/.submitit/%j
 additional_parameters: {}  # any other sbatch option, e.g. {mail-type: END}
+runs_per_job: 1            # runs per array task (e.g. 50 for a tabular sweep)
