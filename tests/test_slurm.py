@@ -55,21 +55,6 @@ def test_sweep_runs_as_a_job_array_and_ends_with_its_report(workdir):
     assert index.read_text().count('class="run"') == 4
 
 
-def test_several_runs_share_one_array_task_with_runs_per_job(workdir):
-    cli(["-m", *SLURM, "hydra.launcher.runs_per_job=2", "algo=sac,discor_sac", "seed=0,1"] + TINY
-        + ["trainer.total_steps=200"], workdir, env=ENV)
-    dirs = run_dirs(workdir)
-    infos = [json.loads((d / "run.json").read_text()) for d in dirs]
-    assert len(dirs) == 4 and all(i["status"] == "finished" for i in infos)
-    (array,) = {i["slurm_array_job_id"] for i in infos}
-    assert sorted(i["slurm_array_task_id"] for i in infos) == ["0", "0", "1", "1"]  # 2 tasks, 2 runs each
-    states = _sacct_states()
-    assert sorted(k for k in states if k.startswith(f"{array}_")) == [f"{array}_0", f"{array}_1"]
-    assert [states[f"{array}_{k}"] for k in range(2)] == ["COMPLETED"] * 2
-    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
-    assert index.read_text().count('class="run"') == 4
-
-
 # scontrol requeue: SLURM's pre-emption path (SIGTERM, then the job is queued again);
 # USR2: the time-limit warning submitit asks SLURM for, on which submitit requeues the job.
 INTERRUPTIONS = {"preemption": (["scontrol", "requeue"], "SIGTERM"),
@@ -109,3 +94,34 @@ def test_a_failing_job_is_reported_failed_and_not_requeued(workdir):
     info = json.loads((run_dir / "run.json").read_text())
     assert info["status"] == "failed" and "MemoryError" in info["error"]
     assert info["slurm_restart_count"] == 0 and info["starts"] == 1
+
+
+def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(workdir, tmp_path):
+    """hydra.launcher.runs_per_job=2: two runs in one array task, requeued (pre-empted) while
+    the first runs: the requeued task resumes the first exactly and then runs the second."""
+    args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500"]
+    launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, "hydra.launcher.runs_per_job=2",
+                                 *args, "seed=4,5"], cwd=workdir, env=dict(os.environ, **ENV),
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    t0 = time.time()
+    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
+        assert time.time() - t0 < 120 and launcher.poll() is None, "the job never checkpointed"
+        time.sleep(0.3)
+    (first,) = run_dirs(workdir)  # the pack's first run is running, its second not started
+    job = json.loads((first / "run.json").read_text())["slurm_job_id"]
+    subprocess.run(["scontrol", "requeue", job], env=dict(os.environ, **ENV), check=True)
+    out, _ = launcher.communicate(timeout=240)
+    assert launcher.returncode == 0, out[-3000:]
+    infos = {d.name: json.loads((d / "run.json").read_text()) for d in run_dirs(workdir)}
+    assert set(infos) == {"seed4", "seed5"} and all(i["status"] == "finished" for i in infos.values())
+    assert infos["seed4"]["starts"] >= 2 and infos["seed4"]["interrupted"]["signal"] == "SIGTERM"
+    assert infos["seed5"]["starts"] == 1  # started only after the requeue
+    (job_id,) = {i["slurm_job_id"] for i in infos.values()}  # one SLURM job ran both runs
+    assert _sacct_states()[job_id] == "COMPLETED"
+    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
+    assert index.read_text().count('class="run"') == 2
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    cli(args + ["seed=4"], ref)
+    (ref_dir,) = run_dirs(ref)
+    assert (first / "eval.csv").read_text() == (ref_dir / "eval.csv").read_text()
