@@ -2,6 +2,7 @@
 pre-emption with exact resume, and a real failure reported as failed. `.ci/run` starts the
 cluster with ../shared/tools/local-slurm/start.sh; elsewhere these tests skip."""
 import glob
+import importlib.util
 import json
 import os
 import shutil
@@ -64,7 +65,9 @@ INTERRUPTIONS = {"preemption": (["scontrol", "requeue"], "SIGTERM"),
 @pytest.mark.parametrize("how", list(INTERRUPTIONS))
 def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, tmp_path, how):
     args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500", "seed=4"]
-    launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args], cwd=workdir,
+    # Pre-emption also checks that the wandb run (offline) continues under its id.
+    logger = ["logger=wandb"] if how == "preemption" and importlib.util.find_spec("wandb") else []
+    launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args, *logger], cwd=workdir,
                                 env=dict(os.environ, **ENV), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     t0 = time.time()
     while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
@@ -79,6 +82,9 @@ def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, tmp_path, how)
     info = json.loads((run_dir / "run.json").read_text())
     assert info["status"] == "finished" and info["slurm_restart_count"] >= 1 and info["starts"] >= 2
     assert info["interrupted"]["signal"] == signal_name
+    if logger:  # one offline folder per start, every one under the run's single wandb id
+        folders = list((run_dir / "wandb").glob("offline-run-*"))
+        assert len(folders) == info["starts"] and {f.name.rsplit("-", 1)[1] for f in folders} == {info["wandb_run_id"]}
     ref = tmp_path / "ref"
     ref.mkdir()
     cli(args, ref)  # the same run, never interrupted, on this machine

@@ -20,4 +20,12 @@ class WandbSink:
         self.run.log({f"{prefix}/{k}": v for k, v in row.items() if k != "step"} | {"env_step": row["step"]})
 
     def close(self) -> None:
-        self.run.finish()
+        try:
+            self.run.finish()
+        except Exception as err:  # noqa: BLE001
+            # SLURM's pre-emption SIGTERM reaches wandb's service process too; its lost
+            # connection must not turn a checkpointed, requeueable stop into a failure.
+            import sys
+
+            print(f"discor_platform: wandb did not finish cleanly ({type(err).__name__}: {err}); "
+                  "the CSV logs are complete and a resumed run continues the wandb run", file=sys.stderr)
