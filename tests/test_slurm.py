@@ -131,3 +131,19 @@ def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(
     cli(args + ["seed=4"], ref)
     (ref_dir,) = run_dirs(ref)
     assert (first / "eval.csv").read_text() == (ref_dir / "eval.csv").read_text()
+
+
+def test_wait_false_returns_after_submitting_and_the_report_runs_later(workdir):
+    proc = cli(["-m", *SLURM, "hydra.launcher.wait=false", "seed=0,1"] + TINY + ["trainer.total_steps=200"],
+               workdir, env=ENV)
+    assert "not waiting" in proc.stdout
+    command = proc.stdout.split("When they finish: ")[1].split()  # the report command it printed
+    assert not list(Path(workdir, "results", "sweeps").glob("*/report/index.html"))
+    t0 = time.time()
+    while len([d for d in run_dirs(workdir)
+               if json.loads((d / "run.json").read_text()).get("status") == "finished"]) < 2:
+        assert time.time() - t0 < 120, "the submitted jobs did not finish"
+        time.sleep(0.5)
+    subprocess.run([sys.executable, *command[1:]], cwd=workdir, check=True, capture_output=True)
+    (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
+    assert index.read_text().count('class="run"') == 2

@@ -29,6 +29,8 @@ class ReportOnMultirunEnd(Callback):
             f.write(str(Path(hc.runtime.output_dir).resolve()) + "\n")
 
     def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
+        if "launcher" in config.hydra and config.hydra.launcher.get("wait", True) is False:
+            return  # the jobs were only submitted; the launcher said how to report later
         if not self.enabled or self.sweep_dir is None or not (self.sweep_dir / "runs.txt").is_file():
             return
         from discor_platform.report import report

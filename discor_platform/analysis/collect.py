@@ -40,6 +40,8 @@ def find_run_dirs(paths: Iterable[Path]) -> List[Path]:
     for p in map(Path, paths):
         if (p / "run.json").is_file():
             found.add(p.resolve())
+        elif (p / "runs.txt").is_file():  # a sweep folder: the runs its jobs recorded
+            found.update(Path(r).resolve() for r in (p / "runs.txt").read_text().split() if Path(r, "run.json").is_file())
         elif p.is_dir():
             found.update(r.parent.resolve() for r in p.rglob("run.json"))
     return sorted(found)

@@ -25,3 +25,4 @@ max_num_timeout: 20        # time-limit requeues allowed per job
 submitit_folder: ${hydra.sweep.dir}/.submitit/%j
 additional_parameters: {}  # any other sbatch option, e.g. {mail-type: END}
 runs_per_job: 1            # runs per array task (e.g. 50 for a tabular sweep)
+wait: true                 # false: return once submitted; run the report later
