@@ -114,7 +114,7 @@ def test_mt10_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
 def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
     _need("atari")
     args = ["experiment=atari", "+debug=smoke", "env=pong", "algo=discor_dqn", "seed=402", "hydra.mode=RUN",
-            "trainer.total_steps=800", "trainer.checkpoint_every=200", "trainer.eval_every=400",
+            "trainer.total_steps=700", "trainer.checkpoint_every=150", "trainer.eval_every=350",
             "env.max_episode_steps=200"]
     ref, run = _reference_and_killed(tmp_path, args, max_delay=2.0)
     for key in ("agent", "weighting", "replay"):

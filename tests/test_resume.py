@@ -135,7 +135,9 @@ def _reference_and_killed(tmp_path, args, max_delay):
     checkpoint, then resumed; returns their run directories."""
     ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
     ref_cwd.mkdir(), cwd.mkdir()
-    cli(args, ref_cwd)
+    # The reference runs beside the killed run (one torch thread each: the 2 cores).
+    assert any(a == "threads=1" for a in args) or "+debug=smoke" in args, "resume tests run with threads=1"
+    ref_proc = _start(ref_cwd, args)
     proc = _start(cwd, args)
     _wait_for_checkpoint(cwd, proc)
     time.sleep(random.uniform(0.0, max_delay))
@@ -143,6 +145,8 @@ def _reference_and_killed(tmp_path, args, max_delay):
     proc.kill()
     proc.communicate()
     assert "resuming" in cli(args, cwd).stdout
+    out, err = ref_proc.communicate(timeout=600)
+    assert ref_proc.returncode == 0, err[-3000:]
     (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
     assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
     assert _train_rows(run) == _train_rows(ref)

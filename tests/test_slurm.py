@@ -62,9 +62,21 @@ INTERRUPTIONS = {"preemption": (["scontrol", "requeue"], "SIGTERM"),
                  "time_limit_signal": (["scancel", "--signal=USR2"], "SIGUSR2")}
 
 
+LONG = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500"]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted_eval(tmp_path_factory):
+    """eval.csv of the seed-4 run, never interrupted, on this machine (shared by the tests)."""
+    ref = tmp_path_factory.mktemp("ref")
+    cli(LONG + ["seed=4"], ref)
+    (ref_dir,) = run_dirs(ref)
+    return (ref_dir / "eval.csv").read_text()
+
+
 @pytest.mark.parametrize("how", list(INTERRUPTIONS))
-def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, tmp_path, how):
-    args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500", "seed=4"]
+def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, uninterrupted_eval, how):
+    args = LONG + ["seed=4"]
     # Pre-emption also checks that the wandb run (offline) continues under its id.
     logger = ["logger=wandb"] if how == "preemption" and importlib.util.find_spec("wandb") else []
     launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args, *logger], cwd=workdir,
@@ -85,11 +97,7 @@ def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, tmp_path, how)
     if logger:  # one offline folder per start, every one under the run's single wandb id
         folders = list((run_dir / "wandb").glob("offline-run-*"))
         assert len(folders) == info["starts"] and {f.name.rsplit("-", 1)[1] for f in folders} == {info["wandb_run_id"]}
-    ref = tmp_path / "ref"
-    ref.mkdir()
-    cli(args, ref)  # the same run, never interrupted, on this machine
-    (ref_dir,) = run_dirs(ref)
-    assert (run_dir / "eval.csv").read_text() == (ref_dir / "eval.csv").read_text()
+    assert (run_dir / "eval.csv").read_text() == uninterrupted_eval
 
 
 def test_a_failing_job_is_reported_failed_and_not_requeued(workdir):
@@ -102,12 +110,11 @@ def test_a_failing_job_is_reported_failed_and_not_requeued(workdir):
     assert info["slurm_restart_count"] == 0 and info["starts"] == 1
 
 
-def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(workdir, tmp_path):
+def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(workdir, uninterrupted_eval):
     """hydra.launcher.runs_per_job=2: two runs in one array task, requeued (pre-empted) while
     the first runs: the requeued task resumes the first exactly and then runs the second."""
-    args = TINY + ["trainer.total_steps=2500", "trainer.checkpoint_every=100", "trainer.eval_every=500"]
     launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, "hydra.launcher.runs_per_job=2",
-                                 *args, "seed=4,5"], cwd=workdir, env=dict(os.environ, **ENV),
+                                 *LONG, "seed=4,5"], cwd=workdir, env=dict(os.environ, **ENV),
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     t0 = time.time()
     while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
@@ -126,11 +133,7 @@ def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(
     assert _sacct_states()[job_id] == "COMPLETED"
     (index,) = Path(workdir, "results", "sweeps").glob("*/report/index.html")
     assert index.read_text().count('class="run"') == 2
-    ref = tmp_path / "ref"
-    ref.mkdir()
-    cli(args + ["seed=4"], ref)
-    (ref_dir,) = run_dirs(ref)
-    assert (first / "eval.csv").read_text() == (ref_dir / "eval.csv").read_text()
+    assert (first / "eval.csv").read_text() == uninterrupted_eval
 
 
 def test_wait_false_returns_after_submitting_and_the_report_runs_later(workdir):
