@@ -16,6 +16,22 @@ def _suggest(word: str, choices) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
+def require_module(module: str, env_name: str, what: str, extra: str) -> None:
+    """An env suite's library must be installed (an extra) before anything is built."""
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ConfigError(f"env={env_name} needs {what}: pip install 'discor_platform[{extra}]'")
+
+
+def require_choice(key: str, value, choices, what: str) -> None:
+    """``value`` must be one of ``choices``; the error names them (and the closest one)."""
+    choices = list(choices)
+    if value not in choices:
+        raise ConfigError(f"{key}={value!r} is not {what}{_suggest(str(value), choices)}; "
+                          f"valid choices: {', '.join(choices)}")
+
+
 def check_known_keys(node: DictConfig, path: str = "") -> None:
     """Every key must be a field of the node's schema; catches `+typo=` additions too."""
     schema = OmegaConf.get_type(node)

@@ -11,13 +11,12 @@ resets and exact resume (replaying an episode from its seed and actions) work un
 """
 from __future__ import annotations
 
-import importlib.util
 from typing import List
 
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import ConfigError, _suggest
+from discor_platform.config.validate import ConfigError, require_choice, require_module
 
 HAS_SUCCESS = False
 
@@ -29,12 +28,8 @@ def game_names() -> List[str]:
 
 
 def check(cfg) -> None:
-    if importlib.util.find_spec("ale_py") is None:
-        raise ConfigError(f"env={cfg.name} needs ale-py: pip install 'discor_platform[atari]'")
-    names = game_names()
-    if cfg.game not in names:
-        raise ConfigError(f"env.game={cfg.game!r} is not an ALE game{_suggest(str(cfg.game), names)}; "
-                          f"valid choices: {', '.join(names)}")
+    require_module("ale_py", cfg.name, "ale-py", "atari")
+    require_choice("env.game", cfg.game, game_names(), "an ALE game")
     if not 0.0 <= cfg.sticky_actions < 1.0:
         raise ConfigError(f"env.sticky_actions must be in [0, 1), got {cfg.sticky_actions}")
     for key in ("frame_skip", "frame_stack"):

@@ -6,12 +6,11 @@ instead: every episode is a function of its seed, which exact resume relies on.
 """
 from __future__ import annotations
 
-import importlib.util
 
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import ConfigError, _suggest
+from discor_platform.config.validate import require_choice, require_module
 
 HAS_SUCCESS = True
 
@@ -23,12 +22,8 @@ def task_names():
 
 
 def check(cfg) -> None:
-    if importlib.util.find_spec("metaworld") is None:
-        raise ConfigError(f"env={cfg.name} needs MetaWorld: pip install 'discor_platform[metaworld]'")
-    names = task_names()
-    if cfg.task not in names:
-        raise ConfigError(f"env.task={cfg.task!r} is not a MetaWorld v3 task{_suggest(str(cfg.task), names)}; "
-                          f"valid choices: {', '.join(names)}")
+    require_module("metaworld", cfg.name, "MetaWorld", "metaworld")
+    require_choice("env.task", cfg.task, task_names(), "a MetaWorld v3 task")
 
 
 class SeededGoals(gym.Wrapper):

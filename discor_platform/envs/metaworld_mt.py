@@ -10,7 +10,6 @@ one process share it.
 """
 from __future__ import annotations
 
-import importlib.util
 import os
 import pickle
 from pathlib import Path
@@ -18,7 +17,7 @@ from typing import Dict, List, Optional, Tuple
 
 import gymnasium as gym
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.validate import ConfigError, require_choice, require_module
 from discor_platform.envs.metaworld import SeededGoals
 
 HAS_SUCCESS = True
@@ -29,11 +28,8 @@ _TASKS: Dict[Tuple[str, int], list] = {}  # (benchmark, seed) -> MetaWorld Task 
 
 
 def check(cfg) -> None:
-    if importlib.util.find_spec("metaworld") is None:
-        raise ConfigError(f"env={cfg.name} needs MetaWorld: pip install 'discor_platform[metaworld]'")
-    if cfg.id not in BENCHMARKS:
-        raise ConfigError(f"env.id={cfg.id!r} is not a MetaWorld multi-task benchmark; valid choices: "
-                          f"{', '.join(BENCHMARKS)}")
+    require_module("metaworld", cfg.name, "MetaWorld", "metaworld")
+    require_choice("env.id", cfg.id, BENCHMARKS, "a MetaWorld multi-task benchmark")
     n = len(task_names(cfg))
     if cfg.num_envs != n:
         raise ConfigError(f"env.num_envs={cfg.num_envs}: {cfg.id} steps one env per task, so it must be {n}")

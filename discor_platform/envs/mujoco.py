@@ -1,19 +1,16 @@
 """Gymnasium MuJoCo v5 tasks (HalfCheetah, Hopper, Walker2d, Ant)."""
 from __future__ import annotations
 
-import importlib.util
-
 import gymnasium as gym
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.validate import ConfigError, require_module
 
 HAS_SUCCESS = False
 IDS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5")
 
 
 def check(cfg) -> None:
-    if importlib.util.find_spec("mujoco") is None:
-        raise ConfigError(f"env={cfg.name} needs MuJoCo: pip install 'discor_platform[mujoco]'")
+    require_module("mujoco", cfg.name, "MuJoCo", "mujoco")
     if cfg.id not in gym.registry:
         raise ConfigError(f"env.id={cfg.id!r} is not registered; MuJoCo ids: {', '.join(IDS)}")
 

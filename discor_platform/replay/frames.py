@@ -60,8 +60,9 @@ class FrameReplay:
     def _slot(self, ids: np.ndarray) -> np.ndarray:
         return np.where(ids == _ZERO, self.n_frames, ids % self.n_frames)
 
-    def _remember(self, frame_id: int) -> None:
-        key = hash(self.frames[frame_id % self.n_frames].tobytes())
+    def _remember(self, frame_id: int, key=None) -> None:
+        if key is None:  # rebuilding the index after a resume
+            key = hash(self.frames[frame_id % self.n_frames].tobytes())
         self._index[key] = frame_id
         self._recent.append((key, frame_id))
         if len(self._recent) > _RECENT:
@@ -81,7 +82,7 @@ class FrameReplay:
         frame_id, self.next_frame = self.next_frame, self.next_frame + 1
         slot = frame_id % self.n_frames
         self.frames[slot], self.owner[slot] = frame, frame_id
-        self._remember(frame_id)
+        self._remember(frame_id, key)
         return frame_id
 
     def _store_stack(self, stack: np.ndarray) -> list:

@@ -37,10 +37,6 @@ class ReplayBuffer:
     def size(self) -> int:
         return int(self.seg_size.sum())
 
-    @property
-    def ptr(self) -> int:
-        return int(self.seg_ptr[0])
-
     def __len__(self) -> int:
         return self.size
 
@@ -55,6 +51,13 @@ class ReplayBuffer:
 
     def add(self, obs, action, reward, next_obs, terminated, discount) -> np.ndarray:
         """Add a batch of transitions; returns their indices."""
+        if self.n_tasks == 1:  # the common case, without the per-task grouping
+            n = len(reward)
+            idx = (self.seg_ptr[0] + np.arange(n)) % self.segment
+            self.seg_ptr[0] = (self.seg_ptr[0] + n) % self.segment
+            self.seg_size[0] = min(self.seg_size[0] + n, self.segment)
+            self._write(idx, obs, action, reward, next_obs, terminated, discount)
+            return idx
         task = self.task_of(obs)
         idx = np.empty(len(reward), np.int64)
         for t in np.unique(task):
@@ -63,9 +66,12 @@ class ReplayBuffer:
             idx[rows] = t * self.segment + (self.seg_ptr[t] + np.arange(n)) % self.segment
             self.seg_ptr[t] = (self.seg_ptr[t] + n) % self.segment
             self.seg_size[t] = min(self.seg_size[t] + n, self.segment)
+        self._write(idx, obs, action, reward, next_obs, terminated, discount)
+        return idx
+
+    def _write(self, idx, obs, action, reward, next_obs, terminated, discount) -> None:
         self.obs[idx], self.action[idx], self.reward[idx] = obs, action, reward
         self.next_obs[idx], self.terminated[idx], self.discount[idx] = next_obs, terminated, discount
-        return idx
 
     def sample_uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """n indices uniform over the stored transitions; with ``task_balanced``, n // T from
