@@ -11,6 +11,8 @@ defaults:
 
 seed: 0
 device: cpu
+# fp32 | bf16: the hidden layers' matmuls in bf16 autocast (3-6x faster on AMX CPUs and GPUs)
+precision: fp32
 threads: 0
 deterministic: true
 

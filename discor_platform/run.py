@@ -109,7 +109,7 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
     spec = spec_of(cfg.env, probe)
     mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
-    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp)
+    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision)
     rng = np.random.default_rng([cfg.seed, 0xDA7A])
     if exact:
         replay, source = ExactTable(mdp), ExactSource()

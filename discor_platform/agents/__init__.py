@@ -7,15 +7,15 @@ offers ``make_error_model()``, ``propose_next_actions(next_obs)``,
 from __future__ import annotations
 
 
-def make_agent(cfg, spec, device, trainer_cfg, mdp=None):
+def make_agent(cfg, spec, device, trainer_cfg, mdp=None, precision: str = "fp32"):
     if cfg.name == "sac":
         from discor_platform.agents.sac import SAC
 
-        return SAC(cfg, spec, device)
+        return SAC(cfg, spec, device, precision)
     if cfg.name == "dqn":
         from discor_platform.agents.dqn import DQN
 
-        return DQN(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps)
+        return DQN(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps, precision=precision)
     if cfg.name == "fqi":
         from discor_platform.agents.fqi import FQI
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import copy
+import functools
 from typing import Dict
 
 import numpy as np
@@ -11,7 +12,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from discor_platform.agents.flat import FlatOptimizer, flatten_, hard_update_
 from discor_platform.agents.networks import ActionIndexed, PerActionNet
+from discor_platform.agents.precision import compute
 
 
 def dqn_target(reward, terminated, discount, next_q_target, temperature: float = 0.0, next_q_online=None):
@@ -37,19 +40,21 @@ class DQN:
     # DisCor's error target reuses the weights' next action, argmax_a Qbar(s', a).
     resample_error_actions = False
 
-    def __init__(self, cfg, spec, device: torch.device, warmup_steps: int = 0):
+    def __init__(self, cfg, spec, device: torch.device, warmup_steps: int = 0, precision: str = "fp32"):
         self.cfg, self.device, self.spec = cfg, device, spec
+        self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
         self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
         self.temperature = float(cfg.soft_temperature)
         self.n_actions = spec.action_dim
         self.warmup_steps = int(warmup_steps)
         self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
-        self.q_target = copy.deepcopy(self.q).requires_grad_(False)
+        self.q_target = flatten_(copy.deepcopy(self.q).requires_grad_(False))
+        # One flat buffer: one optimiser kernel per step, not one per tensor.
         if cfg.optimizer == "rmsprop":
-            self.opt = torch.optim.RMSprop(self.q.parameters(), lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
-                                           centered=True, foreach=True)
+            self.opt = FlatOptimizer(self.q, torch.optim.RMSprop, lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
+                                     centered=True)
         else:
-            self.opt = torch.optim.Adam(self.q.parameters(), lr=cfg.lr, eps=cfg.adam_eps, foreach=True)
+            self.opt = FlatOptimizer(self.q, lr=cfg.lr, eps=cfg.adam_eps)
         self.updates = 0
         self._copied = False
 
@@ -62,7 +67,8 @@ class DQN:
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
         obs = np.asarray(obs)
         obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=self.device)
-        q = self.q(obs_t)
+        with self.compute():
+            q = self.q(obs_t)
         temperature = self.cfg.soft_temperature
         if temperature > 0 and not deterministic:
             return torch.distributions.Categorical(logits=q / temperature).sample().cpu().numpy()
@@ -91,27 +97,29 @@ class DQN:
 
     @torch.no_grad()
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
-        return self.q_target(next_obs).argmax(1)
+        with self.compute():
+            return self.q_target(next_obs).argmax(1)
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
         if self._copied:  # the error target is copied together with the Q target
-            target.load_state_dict(online.state_dict())
+            hard_update_(target, online)
 
     def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
         obs, action, next_obs = batch["obs"], batch["action"].long(), batch["next_obs"]
-        with torch.no_grad():
-            next_online = self.q(next_obs) if self.cfg.double else None
-            target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
-                                self.cfg.soft_temperature, next_online)
-        q = self.q(obs).gather(1, action.view(-1, 1)).squeeze(1)
+        with self.compute():
+            with torch.no_grad():
+                next_online = self.q(next_obs) if self.cfg.double else None
+                target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
+                                    self.cfg.soft_temperature, next_online)
+            q = self.q(obs).gather(1, action.view(-1, 1)).squeeze(1)
         loss = weighted_td_loss(q, target, weights.reshape(-1), self.cfg.huber)
-        self.opt.zero_grad(set_to_none=True)
+        self.opt.zero_grad()
         loss.backward()
         self.opt.step()
         self.updates += 1
         self._copied = self.updates % self.cfg.target_update_period == 0
         if self._copied:
-            self.q_target.load_state_dict(self.q.state_dict())
+            hard_update_(self.q_target, self.q)
         td = (q - target).detach()
         return {"q_loss": loss.detach(), "q_mean": q.detach().mean(), "target_mean": target.mean(),
                 "abs_td_mean": td.abs().mean(), "td_error": td[None], "q": q.detach()[None], "target": target}

@@ -9,13 +9,30 @@ import torch
 from torch import nn
 
 
-def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
+def full_precision(layer: nn.Module, x: torch.Tensor) -> torch.Tensor:
+    """An output layer (Q values, policy mean and scale, errors) in fp32 even under a bf16
+    autocast: the hidden layers' matmuls are where the time goes, and Q values of several
+    hundred would lose whole units to bf16's 8-bit mantissa."""
+    with torch.autocast(x.device.type, enabled=False):
+        return layer(x.float())
+
+
+class MLP(nn.Sequential):
+    """Linear-ReLU layers, the last one in full precision (same parameters as nn.Sequential)."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        for layer in list(self)[:-1]:
+            x = layer(x)
+        return full_precision(self[-1], x)
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> MLP:
     layers, last = [], in_dim
     for h in hidden:
         layers += [nn.Linear(last, h), nn.ReLU()]
         last = h
     layers.append(nn.Linear(last, out_dim))
-    return nn.Sequential(*layers)
+    return MLP(*layers)
 
 
 class EnsembleLinear(nn.Module):
@@ -47,18 +64,26 @@ class EnsembleMLP(nn.Module):
             x = x.unsqueeze(0).expand(self.n, -1, -1)
         for layer in self.layers[:-1]:
             x = torch.relu(layer(x))
-        return self.layers[-1](x)
+        return full_precision(self.layers[-1], x)
 
 
 class StateActionEnsemble(nn.Module):
-    """n value heads on (s, a) for continuous actions: the twin critics, DisCor's error models."""
+    """n value heads on (s, a) for continuous actions: the twin critics, DisCor's error models.
+    With ``n_seeds`` = K (several seeds trained together) it holds K x n members, seed-major,
+    and maps inputs [K, B, .] to [K, n, B]."""
 
-    def __init__(self, n: int, obs_dim: int, act_dim: int, hidden: Sequence[int]):
+    def __init__(self, n: int, obs_dim: int, act_dim: int, hidden: Sequence[int], n_seeds: int = 0):
         super().__init__()
-        self.net = EnsembleMLP(n, obs_dim + act_dim, hidden, 1)
+        self.n, self.n_seeds = n, n_seeds
+        self.net = EnsembleMLP(n * max(n_seeds, 1), obs_dim + act_dim, hidden, 1)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat([obs.flatten(1), action], dim=-1)).squeeze(-1)  # [n, B]
+        if not self.n_seeds:
+            return self.net(torch.cat([obs.flatten(1), action], dim=-1)).squeeze(-1)  # [n, B]
+        x = torch.cat([obs, action], dim=-1)  # [K, B, in]: each seed's batch to its n members
+        K, B = x.shape[:2]
+        x = x.unsqueeze(1).expand(K, self.n, B, x.shape[-1]).reshape(K * self.n, B, -1)
+        return self.net(x).view(K, self.n, B)
 
 
 class NatureCNN(nn.Module):

@@ -3,6 +3,7 @@ entropy tuning. ``update(batch, weights)`` knows nothing of how the weights were
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from typing import Dict
 
@@ -10,8 +11,11 @@ import numpy as np
 import torch
 from torch import nn
 
+from discor_platform.agents import fused as F
 from discor_platform.agents import sac_losses as L
+from discor_platform.agents.flat import FlatOptimizer, flatten_, polyak_
 from discor_platform.agents.networks import StateActionEnsemble, mlp
+from discor_platform.agents.precision import compute
 
 
 class TanhGaussianActor(nn.Module):
@@ -35,28 +39,71 @@ class SAC:
     # DisCor's error target bootstraps from a fresh policy sample a''' ~ pi(.|s').
     resample_error_actions = True
 
-    def __init__(self, cfg, spec, device: torch.device):
+    def __init__(self, cfg, spec, device: torch.device, precision: str = "fp32"):
         obs_dim, act_dim = int(np.prod(spec.obs_shape)), spec.action_dim
-        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.obs_dim, self.act_dim, self.obs_shape = obs_dim, act_dim, tuple(spec.obs_shape)
         self.cfg, self.device = cfg, device
+        self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
         self.gamma, self.tau, self.q_lr = float(cfg.gamma), float(cfg.tau), float(cfg.critic_lr)
         hidden = list(cfg.hidden_sizes)
         self.actor = TanhGaussianActor(obs_dim, act_dim, hidden, cfg.log_std_min, cfg.log_std_max).to(device)
         self.critic = StateActionEnsemble(self.n_critics, obs_dim, act_dim, hidden).to(device)
-        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self.critic_target = flatten_(copy.deepcopy(self.critic).requires_grad_(False))
         # MT-SAC: one temperature per task (the task read from the observation's one-hot),
         # else a scalar.
         self.n_tasks = int(spec.num_tasks) if cfg.per_task_alpha and spec.num_tasks > 1 else 1
         shape = (self.n_tasks,) if self.n_tasks > 1 else ()
         self.log_alpha = torch.full(shape, math.log(cfg.init_alpha), device=device, requires_grad=bool(cfg.learn_alpha))
         self.target_entropy = float(-act_dim if cfg.target_entropy is None else cfg.target_entropy)
-        # foreach kernels: one launch per step for all parameters, not one per tensor.
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr, foreach=True)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.critic_lr, foreach=True)
+        # One flat buffer per network: one fused Adam kernel per step, not one per tensor.
+        self.actor_opt = FlatOptimizer(self.actor, lr=cfg.actor_lr)
+        self.critic_opt = FlatOptimizer(self.critic, lr=cfg.critic_lr)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.alpha_lr) if cfg.learn_alpha else None
 
+    n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
+
+    @classmethod
+    def fuse(cls, agents):
+        """One agent that trains the single-seed ``agents`` together (agents/fused.py)."""
+        K, first = len(agents), agents[0]
+        self = copy.copy(first)
+        self.n_seeds, self.seed_agents = K, list(agents)
+        self.actor = copy.copy(first.actor)  # the log-std bounds; its net replaced below
+        self.actor._modules = {"net": F.stack_members([a.actor.net for a in agents])}
+        self.critic, self.critic_target = (
+            _fused_critic([getattr(a, name) for a in agents]) for name in ("critic", "critic_target"))
+        self.critic_target = flatten_(self.critic_target.requires_grad_(False))
+        self.actor_opt = F.FusedFlatOptimizer(self.actor, K, lr=self.cfg.actor_lr)
+        self.critic_opt = F.FusedFlatOptimizer(self.critic, K, lr=self.cfg.critic_lr)
+        for name in ("actor", "critic", "critic_target"):
+            F.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
+        self.log_alpha = F.stack_params([a.log_alpha for a in agents], bool(self.cfg.learn_alpha))
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=self.cfg.alpha_lr) if self.cfg.learn_alpha else None
+        return self
+
+    def seed_state_dict(self, k: int) -> dict:
+        """Seed k's state in a single run's format."""
+        state = self.seed_agents[k].state_dict()  # networks and temperature: views of the stack
+        state.update(actor_opt=self.actor_opt.seed_state_dict(k), critic_opt=self.critic_opt.seed_state_dict(k),
+                     alpha_opt=F.vector_seed_state_dict(self.alpha_opt, k) if self.alpha_opt else None)
+        return state
+
+    def load_seed_state_dict(self, k: int, state: dict) -> None:
+        self.seed_agents[k].load_state_dict(state)
+        self.actor_opt.load_seed_state_dict(k, state["actor_opt"])
+        self.critic_opt.load_seed_state_dict(k, state["critic_opt"])
+        if self.alpha_opt is not None:
+            F.load_vector_seed_state_dict(self.alpha_opt, self.log_alpha, k, state["alpha_opt"])
+
+    def _per_seed_mean(self, x: torch.Tensor) -> torch.Tensor:
+        """A logged mean: a scalar, or one per seed."""
+        return x.flatten(1).mean(1) if self.n_seeds else x.mean()
+
     def _alpha(self, obs: torch.Tensor):
-        """(alpha per sample [B] or a scalar, log alpha per sample or the scalar)."""
+        """(alpha per sample [B] or a scalar, log alpha per sample or the scalar); with seeds
+        [K, 1], one temperature per seed."""
+        if self.n_seeds:
+            return self.log_alpha.detach().exp()[:, None], self.log_alpha[:, None]
         if self.n_tasks == 1:
             return self.log_alpha.detach().exp(), self.log_alpha
         log_alpha = self.log_alpha[obs[:, -self.n_tasks:].argmax(1)]
@@ -71,70 +118,79 @@ class SAC:
         hidden = list(self.cfg.hidden_sizes)
         return StateActionEnsemble(self.n_critics, self.obs_dim, self.act_dim, hidden + hidden[-1:])
 
+    def fuse_error_models(self, models) -> nn.Module:
+        """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
+        return _fused_critic(models)
+
     @torch.no_grad()
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
-        return self.actor.sample(next_obs.flatten(1))[0]
+        with self.compute():
+            return self.actor.sample(next_obs.flatten(next_obs.dim() - len(self.obs_shape)))[0]
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
-        L.polyak_(target.parameters(), online.parameters(), self.tau)
+        polyak_(target, online, self.tau)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
         obs_t = torch.as_tensor(obs, dtype=torch.float32, device=self.device).flatten(1)
-        if deterministic:
-            action = torch.tanh(self.actor(obs_t)[0])
-        else:
-            action = self.actor.sample(obs_t)[0]
+        with self.compute():
+            action = torch.tanh(self.actor(obs_t)[0]) if deterministic else self.actor.sample(obs_t)[0]
         return action.cpu().numpy()
 
     def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
-        obs, action, next_obs = batch["obs"].flatten(1), batch["action"], batch["next_obs"].flatten(1)
-        B = obs.shape[0]
+        flat = lambda x: x.flatten(x.dim() - len(self.obs_shape))  # noqa: E731  (the observation axes)
+        obs, action, next_obs = flat(batch["obs"]), batch["action"], flat(batch["next_obs"])
+        B = obs.shape[-2]
         alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
         # One actor pass serves the target (s', under no-grad use) and the policy loss (s).
-        pi_action, log_prob = self.actor.sample(torch.cat([obs, next_obs]))
-        with torch.no_grad():
-            next_q = self.q_values(self.critic_target, next_obs, pi_action[B:].detach())
-            target = L.soft_target(batch["reward"], batch["terminated"], batch["discount"], next_q,
-                                   log_prob[B:].detach(), alpha)
-
-        q = self.q_values(self.critic, obs, action)
-        critic_loss = L.weighted_bellman_loss(q, target, weights)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
+        with self.compute():
+            pi_action, log_prob = self.actor.sample(torch.cat([obs, next_obs], dim=-2))
+            pi_action, next_action = pi_action[..., :B, :], pi_action[..., B:, :].detach()
+            log_prob, next_log_prob = log_prob[..., :B], log_prob[..., B:].detach()
+            with torch.no_grad():
+                next_q = self.q_values(self.critic_target, next_obs, next_action)
+                target = L.soft_target(batch["reward"], batch["terminated"], batch["discount"], next_q,
+                                       next_log_prob, alpha)
+            q = self.q_values(self.critic, obs, action)
+        critic_loss = L.weighted_bellman_loss(q, target, weights)  # one per seed with seeds
+        self.critic_opt.zero_grad()
+        critic_loss.sum().backward()
         self.critic_opt.step()
 
         # The policy gradient flows through the critics' inputs, not into their weights.
+        # A new autocast region: the critics' weights have just changed.
         self.critic.requires_grad_(False)
-        q_pi = self.q_values(self.critic, obs, pi_action[:B])
+        with self.compute():
+            q_pi = self.q_values(self.critic, obs, pi_action)
         self.critic.requires_grad_(True)
-        actor_loss = L.actor_loss(q_pi, log_prob[:B], alpha)
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward()
+        actor_loss = L.actor_loss(q_pi, log_prob, alpha)
+        self.actor_opt.zero_grad()
+        actor_loss.sum().backward()
         self.actor_opt.step()
 
         info = {}
         if self.alpha_opt is not None:
-            alpha_loss = L.alpha_loss(log_alpha, log_prob[:B], self.target_entropy)
+            alpha_loss = L.alpha_loss(log_alpha, log_prob, self.target_entropy)
             self.alpha_opt.zero_grad(set_to_none=True)
-            alpha_loss.backward()
+            alpha_loss.sum().backward()
             self.alpha_opt.step()
             info["alpha_loss"] = alpha_loss.detach()
 
-        L.polyak_(self.critic_target.parameters(), self.critic.parameters(), self.tau)
-        td = (q - target).detach()
+        polyak_(self.critic_target, self.critic, self.tau)
+        td = (q - target.unsqueeze(-2)).detach()
+        mean = self._per_seed_mean
         info.update(
             critic_loss=critic_loss.detach(),
             actor_loss=actor_loss.detach(),
-            alpha=alpha.mean(),
-            entropy=-log_prob[:B].detach().mean(),
-            q_mean=q.detach().mean(),
-            target_mean=target.mean(),
-            abs_td_mean=td.abs().mean(),
+            alpha=mean(alpha),
+            entropy=-mean(log_prob.detach()),
+            q_mean=mean(q.detach()),
+            target_mean=mean(target),
+            abs_td_mean=mean(td.abs()),
         )
         # Per-sample outputs for the weighting (PER priorities, DisCor error targets).
-        info["td_error"] = td          # [n_critics, B]
+        info["td_error"] = td          # [n_critics, B] ([K, n_critics, B] with seeds)
         info["q"] = q.detach()         # predictions before this step's update
         info["target"] = target
         return info
@@ -160,3 +216,12 @@ class SAC:
         self.critic_opt.load_state_dict(state["critic_opt"])
         if self.alpha_opt is not None:
             self.alpha_opt.load_state_dict(state["alpha_opt"])
+
+
+def _fused_critic(critics) -> StateActionEnsemble:
+    """K single-seed critic ensembles (or error models) as one of K x n members."""
+    first = critics[0]
+    fused = copy.copy(first)
+    fused.n_seeds = len(critics)
+    fused._modules = {"net": F.stack_members([c.net for c in critics])}
+    return fused

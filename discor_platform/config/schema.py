@@ -252,6 +252,8 @@ class LoggerConfig:
 class RunConfig:
     seed: int = 0
     device: str = "cpu"               # cpu | cuda | auto
+    # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
+    precision: str = "fp32"
     # torch intra-op threads; 0 = torch's default. Parallel local sweeps must share cores.
     threads: int = 0
     deterministic: bool = True

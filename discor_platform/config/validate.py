@@ -6,6 +6,8 @@ import difflib
 
 from omegaconf import DictConfig, OmegaConf
 
+PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
+
 
 class ConfigError(Exception):
     """A bad configuration. The message is one line that names the valid choices."""
@@ -58,6 +60,9 @@ def _require(ok: bool, msg: str) -> None:
 def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
     _require(cfg.device in ("cpu", "cuda", "auto"), f"device={cfg.device!r} is not valid; valid choices: cpu, cuda, auto")
+    _require(cfg.precision in PRECISIONS, f"precision={cfg.precision!r} is not valid; valid choices: {', '.join(PRECISIONS)}")
+    _require(cfg.precision == "fp32" or a.name != "fqi",
+             f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
     _require(cfg.threads >= 0, f"threads must be >= 0 (0 = torch's default), got {cfg.threads}")
     for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")

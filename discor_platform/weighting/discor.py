@@ -12,12 +12,21 @@ nothing here knows which agent it serves.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 from typing import Dict
 
 import numpy as np
 import torch
 import torch.nn.functional as F
+
+from discor_platform.agents import fused
+from discor_platform.agents.flat import FlatOptimizer, flatten_
+
+def _compute(agent):
+    """The agent's arithmetic (fp32, or bf16 hidden layers: agents/precision.py), if it says."""
+    return getattr(agent, "compute", contextlib.nullcontext)()
+
 
 _OUTPUT = {"linear": lambda x: x, "softplus": F.softplus, "relu": F.relu}
 
@@ -26,12 +35,37 @@ class DisCor:
     def __init__(self, cfg, agent, device: torch.device):
         self.cfg = cfg
         self.error_model = agent.make_error_model().to(device)
-        self.error_target = copy.deepcopy(self.error_model).requires_grad_(False)
-        self.optimizer = torch.optim.Adam(self.error_model.parameters(), lr=cfg.lr or agent.q_lr, foreach=True)
+        self.error_target = flatten_(copy.deepcopy(self.error_model).requires_grad_(False))
+        self.optimizer = FlatOptimizer(self.error_model, lr=cfg.lr or agent.q_lr)
         self.tau = torch.full((agent.n_critics,), float(cfg.tau_init), device=device)
         self.output = _OUTPUT[cfg.output]
         self.learning_steps = 0
         self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
+
+    @classmethod
+    def fuse(cls, singles, agent) -> "DisCor":
+        """One DisCor for a fused agent (agents/fused.py) from its seeds' own DisCor objects,
+        whose error models and temperatures become views of the stacked ones."""
+        K = len(singles)
+        self = copy.copy(singles[0])
+        self.singles = list(singles)
+        self.error_model = agent.fuse_error_models([d.error_model for d in singles])
+        self.error_target = flatten_(agent.fuse_error_models([d.error_target for d in singles]).requires_grad_(False))
+        self.optimizer = fused.FusedFlatOptimizer(self.error_model, K, lr=self.cfg.lr or agent.q_lr)
+        fused.bind_seed_views([d.error_model for d in singles], self.error_model)
+        fused.bind_seed_views([d.error_target for d in singles], self.error_target)
+        self.tau = fused.stack_params([d.tau for d in singles], False)  # [K, n_critics]
+        return self
+
+    def seed_state_dict(self, k: int) -> dict:
+        state = self.singles[k].state_dict()
+        state.update(optimizer=self.optimizer.seed_state_dict(k), learning_steps=self.learning_steps)
+        return state
+
+    def load_seed_state_dict(self, k: int, state: dict) -> None:
+        self.singles[k].load_state_dict(state)
+        self.optimizer.load_seed_state_dict(k, state["optimizer"])
+        self.learning_steps = int(state["learning_steps"])
 
     def on_add(self, idx: np.ndarray) -> None:
         """The training distribution is a re-weighting of uniform replay: nothing to track."""
@@ -49,42 +83,48 @@ class DisCor:
 
     @torch.no_grad()
     def weights(self, idx, batch, agent) -> torch.Tensor:
-        next_obs, n = batch["next_obs"], batch["reward"].shape[0]
+        with _compute(agent):
+            return self._weights(batch, agent)
+
+    def _weights(self, batch, agent) -> torch.Tensor:
+        # Shapes: [n_critics, B], or [K, n_critics, B] for K seeds trained together.
+        next_obs, n = batch["next_obs"], batch["reward"].shape[-1]
         # Delta_bar at (s', a'') for the weights and at (s', a3) for the error target, in one
         # batched pass. Delta_bar does not change before observe() uses it, so this is exact.
         if agent.resample_error_actions:
-            both = torch.cat([next_obs, next_obs])
+            both = torch.cat([next_obs, next_obs], dim=batch["reward"].dim() - 1)
             actions = agent.propose_next_actions(both)
             deltas = self._delta(self.error_target, both, actions)
-            delta_weights, self._delta_next_target = deltas[:, :n], deltas[:, n:]
-            actions = actions[:n]
+            delta_weights, self._delta_next_target = deltas[..., :n], deltas[..., n:]
+            actions = actions[..., :n, :]
         else:
             actions = agent.propose_next_actions(next_obs)
             delta_weights = self._delta_next_target = self._delta(self.error_target, next_obs, actions)
         if self.learning_steps < self.cfg.uniform_warmup_updates:
-            return torch.full((len(self.tau), n), 1.0 / n, device=self.tau.device)
+            return torch.full((*self.tau.shape, n), 1.0 / n, device=self.tau.device)
         if self.cfg.use_online_error_model:
             delta_weights = self._delta(self.error_model, next_obs, actions)
-        exponent = -self._bootstrap(batch, agent) * delta_weights / self.tau[:, None]
-        return torch.softmax(exponent, dim=1)  # over the batch, one distribution per critic
+        exponent = -self._bootstrap(batch, agent).unsqueeze(-2) * delta_weights / self.tau[..., None]
+        return torch.softmax(exponent, dim=-1)  # over the batch, one distribution per critic
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
         with torch.no_grad():
-            bellman_error = (info["q"] - info["target"][None]).abs()  # Q_i before this step's update
-            error_target = bellman_error + self._bootstrap(batch, agent) * self._delta_next_target
-        delta = self._delta(self.error_model, batch["obs"], batch["action"])
-        per_critic_loss = ((delta - error_target) ** 2).mean(1)
-        self.optimizer.zero_grad(set_to_none=True)
+            bellman_error = (info["q"] - info["target"].unsqueeze(-2)).abs()  # Q_i before this step's update
+            error_target = bellman_error + self._bootstrap(batch, agent).unsqueeze(-2) * self._delta_next_target
+        with _compute(agent):
+            delta = self._delta(self.error_model, batch["obs"], batch["action"])
+        per_critic_loss = ((delta - error_target) ** 2).mean(-1)
+        self.optimizer.zero_grad()
         per_critic_loss.sum().backward()  # the models share no parameters: each learns its own loss
         self.optimizer.step()
-        delta_mean = delta.detach().mean(1)
+        delta_mean = delta.detach().mean(-1)
         if not self.cfg.fixed_tau:
             self.tau.lerp_(delta_mean, self.cfg.tau_rate)
         agent.update_error_target(self.error_target, self.error_model)
         self.learning_steps += 1
-        stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(1),
+        stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(-1),
                  "error_loss": per_critic_loss.detach()}
-        return {f"discor_{k}{i + 1}": v[i] for k, v in stats.items() for i in range(len(self.tau))}
+        return {f"discor_{k}{i + 1}": v[..., i] for k, v in stats.items() for i in range(self.tau.shape[-1])}
 
     def state_dict(self) -> dict:
         return {"error_model": self.error_model.state_dict(), "error_target": self.error_target.state_dict(),

@@ -1,0 +1,128 @@
+"""Several seeds of one configuration trained together: their networks stacked into
+ensembles (one batched matmul per layer for all seeds), their optimisers one fused kernel.
+
+The seeds stay what K separate runs would be. Each seed's networks are built exactly as a
+single run builds them (same seed, same initialisation), then copied into the stacked
+tensors, and the single-seed modules are re-pointed at their slice of those tensors: a
+seed's ``state_dict`` is therefore a single run's, and a checkpoint written by a fused run
+resumes as a single run and the other way round. Adam is element-wise and each seed's loss
+depends on its own parameters only, so one step on the stack is K independent steps.
+"""
+from __future__ import annotations
+
+from typing import Callable, List, Sequence
+
+import torch
+from torch import nn
+
+from discor_platform.agents.flat import FlatOptimizer
+from discor_platform.agents.networks import EnsembleMLP
+
+
+def _linear_dims(net: nn.Module):
+    """(members, [in, hidden..., out]) of an MLP or EnsembleMLP."""
+    if isinstance(net, EnsembleMLP):
+        dims = [net.layers[0].weight.shape[2]] + [layer.weight.shape[1] for layer in net.layers]
+        return net.n, dims
+    linears = [m for m in net if isinstance(m, nn.Linear)]
+    return 1, [linears[0].in_features] + [m.out_features for m in linears]
+
+
+def stack_members(nets: Sequence[nn.Module]) -> EnsembleMLP:
+    """One EnsembleMLP holding every member of ``nets`` (MLPs or EnsembleMLPs of n members),
+    seed-major: members [k n, (k + 1) n) are net k's."""
+    n, dims = _linear_dims(nets[0])
+    stacked = EnsembleMLP(n * len(nets), dims[0], dims[1:-1], dims[-1]).to(next(nets[0].parameters()).device)
+    with torch.no_grad():
+        for p, singles in zip(stacked.parameters(), zip(*(net.parameters() for net in nets))):
+            p.copy_(torch.stack(singles).reshape(p.shape))
+    return stacked
+
+
+def bind_seed_views(singles: Sequence[nn.Module], stacked: nn.Module) -> None:
+    """Point each single module's parameters at its seed's slice of ``stacked`` (call after
+    the stacked module is flattened: that re-allocates it)."""
+    K = len(singles)
+    for k, single in enumerate(singles):
+        for p, s in zip(single.parameters(), stacked.parameters()):
+            p.data = s.data.view(K, *p.shape)[k]
+
+
+def seed_rows(flat: torch.Tensor, module: nn.Module, K: int) -> torch.Tensor:
+    """A per-element tensor over a stacked module's flat buffer as [K, N]: row k in the order
+    of a single seed's flat buffer (parameter by parameter)."""
+    blocks, offset = [], 0
+    for p in module.parameters():
+        blocks.append(flat[offset:offset + p.numel()].view(K, -1))
+        offset += p.numel()
+    return torch.cat(blocks, dim=1)
+
+
+def _set_seed_row(flat: torch.Tensor, module: nn.Module, K: int, k: int, row: torch.Tensor) -> None:
+    offset, at = 0, 0
+    for p in module.parameters():
+        n = p.numel() // K
+        flat[offset:offset + p.numel()].view(K, n)[k].copy_(row[at:at + n])
+        offset += p.numel()
+        at += n
+
+
+def _seed_state(state: dict, take: Callable[[torch.Tensor], torch.Tensor]) -> dict:
+    """An optimiser state_dict over one stacked tensor as seed k's: per-element buffers
+    through ``take``, shared counters (Adam's step) as they are."""
+    per = {i: {name: take(v) if torch.is_tensor(v) and v.dim() > 0 else v for name, v in s.items()}
+           for i, s in state["state"].items()}
+    return {"state": per, "param_groups": state["param_groups"]}
+
+
+def _load_seed_state(opt: torch.optim.Optimizer, param: torch.Tensor, state: dict,
+                     put: Callable[[torch.Tensor, torch.Tensor], None]) -> None:
+    saved = state["state"].get(0)
+    if not saved:
+        return  # saved before the first step: nothing to restore
+    current = opt.state[param]
+    for name, v in saved.items():
+        if torch.is_tensor(v) and v.dim() > 0:
+            if name not in current:
+                current[name] = torch.zeros_like(param)
+            put(current[name], v.to(param.device))
+        else:
+            current[name] = v.to(param.device) if torch.is_tensor(v) else v
+
+
+class FusedFlatOptimizer(FlatOptimizer):
+    """A FlatOptimizer over a stacked module of K seeds, read and written per seed in the
+    single-seed FlatOptimizer's format."""
+
+    def __init__(self, module: nn.Module, n_seeds: int, **kwargs):
+        super().__init__(module, **kwargs)
+        self.n_seeds = n_seeds
+
+    def seed_state_dict(self, k: int) -> dict:
+        return _seed_state(self.opt.state_dict(), lambda t: seed_rows(t, self.module, self.n_seeds)[k].clone())
+
+    def load_seed_state_dict(self, k: int, state: dict) -> None:
+        from discor_platform.agents.flat import _as_flat
+
+        _load_seed_state(self.opt, self.flat, _as_flat(state),
+                         lambda cur, row: _set_seed_row(cur, self.module, self.n_seeds, k, row))
+
+
+def vector_seed_state_dict(opt: torch.optim.Optimizer, k: int) -> dict:
+    """Seed k's state of an optimiser over one [K, ...] tensor (SAC's temperatures)."""
+    return _seed_state(opt.state_dict(), lambda t: t[k].clone())
+
+
+def load_vector_seed_state_dict(opt: torch.optim.Optimizer, param: torch.Tensor, k: int, state: dict) -> None:
+    def put(cur, v):
+        cur[k] = v
+
+    _load_seed_state(opt, param, state, put)
+
+
+def stack_params(tensors: List[torch.Tensor], requires_grad: bool) -> torch.Tensor:
+    """A leaf [K, ...] tensor from K single-seed tensors, which become views of it."""
+    stacked = torch.stack([t.detach() for t in tensors]).requires_grad_(requires_grad)
+    for k, t in enumerate(tensors):
+        t.data = stacked.data[k]
+    return stacked

@@ -1,0 +1,134 @@
+"""Seeds trained together (agents/fused.py): K single-seed agents fused into one must make,
+update by update, the updates the K agents make on their own (the independent route: the
+unfused agents, stepped one by one on the same batches), and each seed's state must read and
+write in a single run's format."""
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from discor_platform.agents.sac import SAC
+from discor_platform.config.schema import DisCorConfig, SACConfig
+from discor_platform.envs import EnvSpec
+from discor_platform.weighting.discor import DisCor
+
+SPEC = EnvSpec((5,), "continuous", 2, None, None, ["t"], False, 100)
+CPU = torch.device("cpu")
+
+
+def _agents(K, **kw):
+    cfg = OmegaConf.structured(SACConfig(hidden_sizes=[16, 16], **kw))
+    agents = []
+    for k in range(K):
+        torch.manual_seed(100 + k)  # as a single run seeds itself before building the agent
+        agents.append(SAC(cfg, SPEC, CPU))
+    return agents
+
+
+def _batch(rng, B=32):
+    return {"obs": torch.tensor(rng.normal(size=(B, 5)), dtype=torch.float32),
+            "action": torch.tensor(rng.uniform(-1, 1, (B, 2)), dtype=torch.float32),
+            "reward": torch.tensor(rng.normal(size=B), dtype=torch.float32),
+            "next_obs": torch.tensor(rng.normal(size=(B, 5)), dtype=torch.float32),
+            "terminated": torch.tensor(rng.random(B) < 0.2, dtype=torch.float32),
+            "discount": torch.full((B,), 0.99)}
+
+
+def _stack(batches):
+    return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
+
+
+def _params(agent):
+    return torch.cat([p.detach().reshape(-1) for m in (agent.actor, agent.critic, agent.critic_target)
+                      for p in m.parameters()] + [agent.log_alpha.detach().reshape(-1)])
+
+
+def _noise_per_seed(K, B, A, seed):
+    """The policy noise of each update, drawn per seed so both routes can use the same."""
+    g = torch.Generator().manual_seed(seed)
+    return torch.randn(K, 2 * B, A, generator=g)
+
+
+class _Noise:
+    """Replace torch.randn_like inside the actor by given noise (one tensor per call)."""
+
+    def __init__(self, monkeypatch):
+        self.queue = []
+        import discor_platform.agents.sac as sac
+
+        monkeypatch.setattr(sac.torch, "randn_like", lambda t: self.queue.pop(0).reshape(t.shape))
+
+
+@pytest.mark.parametrize("weighting", ["uniform", "discor"])
+def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
+    K, B, steps = 3, 32, 5
+    singles, reference = _agents(K), _agents(K)  # the same seeds: the same initialisation
+    dcfg = OmegaConf.structured(DisCorConfig(uniform_warmup_updates=1))
+    if weighting == "discor":
+        def make_discor(agents):
+            out = []
+            for k, a in enumerate(agents):
+                torch.manual_seed(200 + k)
+                out.append(DisCor(dcfg, a, CPU))
+            return out
+        ref_discor, fused_discor_singles = make_discor(reference), make_discor(singles)
+    fused = SAC.fuse(singles)
+    if weighting == "discor":
+        fused_discor = DisCor.fuse(fused_discor_singles, fused)
+    noise = _Noise(monkeypatch)
+    rng = np.random.default_rng(0)
+    for step in range(steps):
+        batches = [_batch(rng, B) for _ in range(K)]
+        eps = _noise_per_seed(K, B, 2, step)
+        eps_discor = _noise_per_seed(K, B, 2, 1000 + step)
+        # the unfused route, seed by seed
+        for k in range(K):
+            if weighting == "discor":
+                noise.queue = [eps_discor[k]]
+                w = ref_discor[k].weights(None, batches[k], reference[k])
+            else:
+                w = torch.full((B,), 1.0 / B)
+            noise.queue = [eps[k]]
+            info = reference[k].update(batches[k], w)
+            if weighting == "discor":
+                ref_discor[k].observe(None, batches[k], info, reference[k])
+        # the fused route, all seeds at once
+        stacked = _stack(batches)
+        if weighting == "discor":
+            noise.queue = [eps_discor]
+            w = fused_discor.weights(None, stacked, fused)
+        else:
+            w = torch.full((K, B), 1.0 / B)
+        noise.queue = [eps]
+        info = fused.update(stacked, w)
+        if weighting == "discor":
+            stats = fused_discor.observe(None, stacked, info, fused)
+            assert stats["discor_tau1"].shape == (K,)
+        assert info["critic_loss"].shape == (K,) and info["td_error"].shape == (K, 2, B)
+    for k in range(K):
+        # the single-seed modules are views of the fused stacks: they hold the fused result
+        np.testing.assert_allclose(_params(singles[k]).numpy(), _params(reference[k]).numpy(), rtol=1e-4, atol=1e-5)
+        assert not torch.equal(_params(singles[k]), _params(singles[(k + 1) % K]))
+        if weighting == "discor":
+            np.testing.assert_allclose(fused_discor.tau[k].numpy(), ref_discor[k].tau.numpy(), rtol=1e-4)
+
+
+def test_a_seed_state_round_trips_in_the_single_run_format():
+    K = 2
+    singles = _agents(K)
+    fused = SAC.fuse(singles)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        fused.update(_stack([_batch(rng) for _ in range(K)]), torch.full((K, 32), 1 / 32))
+    state = fused.seed_state_dict(1)
+    lone = _agents(1)[0]
+    lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint
+    np.testing.assert_allclose(_params(lone).numpy(), _params(singles[1]).numpy())
+    assert lone.critic_opt.state_dict()["state"][0]["exp_avg"].shape == lone.critic_opt.flat.shape
+    # and a fused run reads it back into another seed's slot, optimiser moments included
+    fused.load_seed_state_dict(0, state)
+    np.testing.assert_allclose(_params(singles[0]).numpy(), _params(singles[1]).numpy())
+    m0 = fused.critic_opt.seed_state_dict(0)["state"][0]["exp_avg"]
+    m1 = fused.critic_opt.seed_state_dict(1)["state"][0]["exp_avg"]
+    np.testing.assert_allclose(m0.numpy(), m1.numpy())
+    assert m0.abs().sum() > 0
