@@ -73,8 +73,15 @@ class Checkpointer:
             shutil.rmtree(old, ignore_errors=True)
         return final
 
-    def load_latest(self, map_location="cpu") -> Optional[Tuple[int, dict]]:
+    def steps(self) -> list:
+        """Steps of the complete checkpoints, newest first."""
+        return [int(p.name.split("_")[1]) for p in self._complete()]
+
+    def load_latest(self, map_location="cpu", steps=None) -> Optional[Tuple[int, dict]]:
+        """The newest readable checkpoint (among ``steps`` if given)."""
         for path in self._complete():
+            if steps is not None and int(path.name.split("_")[1]) not in steps:
+                continue
             try:
                 marker = json.loads((path / "COMPLETE").read_text())
                 if _sha256(path / "state.pt") != marker["sha256"]:

@@ -1,6 +1,7 @@
 """One run: check the run directory, build the parts, hand them to the trainer."""
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 import signal
@@ -59,35 +60,61 @@ def _seed_everything(cfg, threads: int) -> None:
     torch.use_deterministic_algorithms(bool(cfg.deterministic))
 
 
-def run(cfg: DictConfig, hydra_cfg) -> str:
-    """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
-    validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
-    run_dir = Path(hydra_cfg.runtime.output_dir)
+def check_run_dir(cfg: DictConfig, run_dir: Path) -> RunInfo | None:
+    """May ``cfg`` run in ``run_dir``? Its RunInfo, or None when the run already finished.
+    Writes nothing: a refusal leaves every directory as it was."""
     info = RunInfo(run_dir / "run.json")
     if info.data:
         rundir.check_same_config(run_dir, cfg)
         if info.data.get("status") == "finished":
             print(f"discor_platform: run already finished, nothing to do: {run_dir}")
-            return "already finished"
+            return None
     else:
         rundir.check_foreign(run_dir)
+    return info
+
+
+def open_run_dir(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, overrides) -> None:
+    if not info.data:
         run_dir.mkdir(parents=True, exist_ok=True)
-        rundir.save_hydra_files(run_dir, cfg, hydra_cfg)
-    choices = dict(hydra_cfg.runtime.choices)
-    info.start(cfg, choices)
+        rundir.save_hydra_files(run_dir, cfg, hydra_cfg, overrides)
+    info.start(cfg, dict(hydra_cfg.runtime.choices))
+
+
+@contextlib.contextmanager
+def record_outcome(infos, run_dirs):
+    """Record in each run.json how the runs ended when they did not finish."""
     try:
-        return _train(cfg, hydra_cfg, run_dir, info, choices)
+        yield
     except RunInterrupted as stop:
-        info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
-        print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
-              file=sys.stderr)
+        for info, run_dir in zip(infos, run_dirs):
+            info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
+            print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
+                  file=sys.stderr)
         raise
     except BaseException as err:
         # A real failure (not a stop signal): recorded, and not retried by any launcher.
         if not isinstance(err, KeyboardInterrupt):
-            info.update(status="failed", error=f"{type(err).__name__}: {err}",
-                        traceback=traceback.format_exc(limit=20), end_time=now())
+            for info in infos:
+                info.update(status="failed", error=f"{type(err).__name__}: {err}",
+                            traceback=traceback.format_exc(limit=20), end_time=now())
         raise
+
+
+def run(cfg: DictConfig, hydra_cfg) -> str:
+    """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
+    validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
+    if cfg.seeds:
+        from discor_platform.run_seeds import run_seeds
+
+        return run_seeds(cfg, hydra_cfg)
+    run_dir = Path(hydra_cfg.runtime.output_dir)
+    info = check_run_dir(cfg, run_dir)
+    if info is None:
+        return "already finished"
+    open_run_dir(cfg, hydra_cfg, run_dir, info, list(hydra_cfg.overrides.task))
+    with record_outcome([info], [run_dir]):
+        return _train(cfg, hydra_cfg, run_dir, info, dict(hydra_cfg.runtime.choices))
 
 
 def _make_replay(algo, spec, dtype):
@@ -99,8 +126,37 @@ def _make_replay(algo, spec, dtype):
                         n_tasks=spec.num_tasks, task_balanced=algo.task_balanced)
 
 
-def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:
-    _seed_everything(cfg, _threads(cfg, hydra_cfg))
+class Lane:
+    """One run's parts, built as a single run builds them: a Trainer and what must be closed."""
+
+    def __init__(self, cfg, run_dir: Path, info: RunInfo, trainer: Trainer, closers):
+        self.cfg, self.run_dir, self.info, self.trainer, self.closers = cfg, run_dir, info, trainer, closers
+
+    def restore(self, restored) -> None:
+        """Load a checkpoint (step, state), or start over without rows of a lost attempt."""
+        t = self.trainer
+        if restored is not None:
+            step, state = restored
+            t.eval_log.truncate_after(step)
+            t.train_log.truncate_after(step)
+            t.load_state_dict(state)
+            print(f"discor_platform: resuming {self.run_dir} from step {step}")
+        else:  # a kill before the first checkpoint
+            t.eval_log.truncate_after(-1)
+            t.train_log.truncate_after(-1)
+
+    def close(self) -> None:
+        for close in self.closers:
+            close()
+
+    def finished(self) -> None:
+        t = self.trainer
+        self.info.update(status="finished", end_time=now(), step=t.step, updates=t.updates)
+        print(f"discor_platform: finished {self.run_dir} (step {t.step}, last eval return {t.last_eval_return:.2f})")
+
+
+def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, threads: int, wandb_reinit=None) -> Lane:
+    _seed_everything(cfg, threads)  # before the networks: a run's initialisation is a function of its seed
     info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
     exact = cfg.trainer.source == "exact"
@@ -127,7 +183,6 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
     checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
     eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
 
-    restored = checkpointer.load_latest()
     sinks = []
     if cfg.logger.wandb:
         from discor_platform.logging.wandb_sink import WandbSink
@@ -135,29 +190,23 @@ def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: di
         run_id = info.data.get("wandb_run_id") or uuid.uuid4().hex[:12]
         info.update(wandb_run_id=run_id)
         name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
-        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name))
-
+        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name,
+                               reinit=wandb_reinit))
     trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
                       sinks, device)
-    if restored is not None:
-        step, state = restored
-        eval_log.truncate_after(step)
-        train_log.truncate_after(step)
-        trainer.load_state_dict(state)
-        print(f"discor_platform: resuming {run_dir} from step {step}")
-    else:
-        # A kill before the first checkpoint: start over, without rows of the lost attempt.
-        eval_log.truncate_after(-1)
-        train_log.truncate_after(-1)
+    closers = [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
+    if exact:
+        closers.append(probe.close)
+    return Lane(cfg, run_dir, info, trainer, closers)
+
+
+def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:
+    lane = build_lane(cfg, run_dir, info, choices, _threads(cfg, hydra_cfg))
+    restored = lane.trainer.checkpointer.load_latest()
+    lane.restore(restored)
     try:
-        trainer.run(resumed=restored is not None)
+        lane.trainer.run(resumed=restored is not None)
     finally:
-        for sink in sinks:
-            sink.close()
-        source.close()
-        getattr(evaluator, "close", lambda: None)()
-        if exact:
-            probe.close()
-    info.update(status="finished", end_time=now(), step=trainer.step, updates=trainer.updates)
-    print(f"discor_platform: finished {run_dir} (step {trainer.step}, last eval return {trainer.last_eval_return:.2f})")
+        lane.close()
+    lane.finished()
     return "finished"

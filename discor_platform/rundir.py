@@ -15,8 +15,9 @@ from discor_platform.config.validate import ConfigError
 # Overrides named in the path itself, and settings that cannot change a run's results
 # (how often it is saved, how it reports): neither goes into the hash or the identity.
 _NAMED = {"experiment", "env", "algo", "seed"}
+# ``seeds``: a seed trained beside others (run_seeds.py) is the same run as that seed alone.
 _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.keep_checkpoints",
-                 "logger", "threads")
+                 "logger", "threads", "seeds")
 
 
 def _override_key(override: str) -> str:
@@ -83,11 +84,11 @@ def check_foreign(run_dir: Path) -> None:
                               f"(holds {', '.join(sorted(foreign)[:3])}); pass another hydra.run.dir")
 
 
-def save_hydra_files(run_dir: Path, cfg: DictConfig, hydra_cfg) -> None:
+def save_hydra_files(run_dir: Path, cfg: DictConfig, hydra_cfg, overrides) -> None:
     out = run_dir / ".hydra"
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
-    OmegaConf.save(OmegaConf.create(list(hydra_cfg.overrides.task)), out / "overrides.yaml")
+    OmegaConf.save(OmegaConf.create(list(overrides)), out / "overrides.yaml")
     hydra = OmegaConf.to_container(hydra_cfg, resolve=False)
     hydra.get("job", {}).pop("env_set", None)  # user-set environment variables may be secrets
     OmegaConf.save(OmegaConf.create({"hydra": hydra}), out / "hydra.yaml")

@@ -85,11 +85,15 @@ class Trainer:
             # Weights that depend on the fit (exact-mode PER) come back as the ones last used.
             weights = info.pop("weights", weights)
             info.update(self.weighting.observe(idx, batch, info, self.agent))
-            info.update(weight_stats(weights, info["td_error"]))
-            for k, v in info.items():
-                if v.dim() == 0:
-                    self._metrics[k].append(v)
-            self.updates += 1
+            self.record_update(info, weights)
+
+    def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor) -> None:
+        """Keep an update's scalar metrics (and the weights' statistics) for the next log row."""
+        info.update(weight_stats(weights, info["td_error"]))
+        for k, v in info.items():
+            if v.dim() == 0:
+                self._metrics[k].append(v)
+        self.updates += 1
 
     # ---- evaluation and logging -------------------------------------------------------
     def evaluate(self) -> None:
@@ -159,19 +163,42 @@ class Trainer:
             raise KeyboardInterrupt  # a second Ctrl-C: stop now, the last checkpoint stays
         self._stop_signal = signum
 
-    def run(self, resumed: bool) -> None:
-        if not resumed:
-            self.source.start()
-            self.evaluate()
+    def install_signal_handlers(self) -> dict:
+        """Our stop handler for each stop signal; returns the handlers it replaced."""
         old = {}
         for s in self.STOP_SIGNALS:
             try:
                 old[s] = signal.signal(s, self._on_signal)
             except ValueError:  # not the main thread: the launcher handles signals
                 pass
+        return old
+
+    def start_clock(self) -> None:
+        self._clock = (time.perf_counter(), self.step, self.updates)
+
+    def after_learning(self, prev: int, bar=None) -> None:
+        """Log, evaluate and checkpoint when due after env steps (prev, step]."""
+        if _due(prev, self.step, self.t.log_every):
+            now = time.perf_counter()
+            t0, s0, u0 = self._clock
+            self._log_train(now - t0, self.step - s0, self.updates - u0)
+            if bar is not None:
+                bar.set_postfix(updates=self.updates, updates_per_s=f"{(self.updates - u0) / (now - t0 + 1e-9):.0f}",
+                                last_eval=f"{self.last_eval_return:.1f}", refresh=False)
+            self.start_clock()
+        if _due(prev, self.step, self.t.eval_every) or self.step >= self.t.total_steps:
+            self.evaluate()
+        if _due(prev, self.step, self.t.checkpoint_every) or self.step >= self.t.total_steps:
+            self.checkpoint()
+
+    def run(self, resumed: bool) -> None:
+        if not resumed:
+            self.source.start()
+            self.evaluate()
+        old = self.install_signal_handlers()
         bar = tqdm(total=self.t.total_steps, initial=self.step, unit="step", dynamic_ncols=True,
                    disable=not self.t.progress_bar, mininterval=1.0)
-        t0, s0, u0 = time.perf_counter(), self.step, self.updates
+        self.start_clock()
         try:
             while self.step < self.t.total_steps:
                 if self._stop_signal is not None:
@@ -180,16 +207,7 @@ class Trainer:
                 prev = self.step
                 self._collect()
                 self._learn(prev)
-                if _due(prev, self.step, self.t.log_every):
-                    now = time.perf_counter()
-                    self._log_train(now - t0, self.step - s0, self.updates - u0)
-                    bar.set_postfix(updates=self.updates, updates_per_s=f"{(self.updates - u0) / (now - t0 + 1e-9):.0f}",
-                                    last_eval=f"{self.last_eval_return:.1f}", refresh=False)
-                    t0, s0, u0 = now, self.step, self.updates
-                if _due(prev, self.step, self.t.eval_every) or self.step >= self.t.total_steps:
-                    self.evaluate()
-                if _due(prev, self.step, self.t.checkpoint_every) or self.step >= self.t.total_steps:
-                    self.checkpoint()
+                self.after_learning(prev, bar)
                 bar.update(self.step - prev)
         finally:
             bar.close()

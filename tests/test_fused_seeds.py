@@ -132,3 +132,87 @@ def test_a_seed_state_round_trips_in_the_single_run_format():
     m1 = fused.critic_opt.seed_state_dict(1)["state"][0]["exp_avg"]
     np.testing.assert_allclose(m0.numpy(), m1.numpy())
     assert m0.abs().sum() > 0
+
+
+# ---- the command line: seeds=K writes ordinary single-run directories -------------------
+import json  # noqa: E402
+import random  # noqa: E402
+import time  # noqa: E402
+
+from conftest import TINY, cli, run_dirs  # noqa: E402
+from test_resume import _assert_same_tree, _final, _start, _train_rows, _wait_for_checkpoint  # noqa: E402
+
+SEEDS_ARGS = TINY + ["algo=discor_sac", "trainer.total_steps=900", "trainer.eval_every=300",
+                     "trainer.checkpoint_every=100", "trainer.warmup_steps=100", "trainer.eval_episodes=2",
+                     "env.num_envs=2", "algo.weighting.uniform_warmup_updates=50", "seeds=2", "seed=11"]
+
+
+def test_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
+    """Two seeds together, SIGKILLed after a checkpoint and re-run, end as an uninterrupted
+    pair: every seed's logs and state, DisCor's fused error models and temperatures included."""
+    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
+    ref_cwd.mkdir(), cwd.mkdir()
+    ref_proc = _start(ref_cwd, SEEDS_ARGS)  # beside the killed run, one thread each
+    proc = _start(cwd, SEEDS_ARGS)
+    _wait_for_checkpoint(cwd, proc)
+    time.sleep(random.uniform(0.0, 1.5))
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
+    proc.kill()
+    proc.communicate()
+    out = cli(SEEDS_ARGS, cwd).stdout
+    assert out.count("resuming") == 2, out
+    _, err = ref_proc.communicate(timeout=600)
+    assert ref_proc.returncode == 0, err[-3000:]
+    refs, runs = run_dirs(ref_cwd), run_dirs(cwd)
+    assert [r.name for r in runs] == ["seed11", "seed12"] == [r.name for r in refs]
+    for ref, run in zip(refs, runs):
+        assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
+        assert _train_rows(run) == _train_rows(ref)
+        state, ref_state = _final(run)[1], _final(ref)[1]
+        for key in ("agent", "weighting", "replay"):
+            _assert_same_tree(state[key], ref_state[key], key)
+    a, b = (_final(r)[1]["agent"]["actor"] for r in runs)
+    assert not all(torch.equal(a[k], b[k]) for k in a), "the two seeds are different runs"
+
+
+def test_a_seed_of_a_group_is_an_ordinary_run(tmp_path):
+    args = TINY + ["trainer.total_steps=300", "seeds=[4,9]"]
+    cli(args, tmp_path)
+    runs = run_dirs(tmp_path)
+    assert [r.name for r in runs] == ["seed4", "seed9"]
+    for run, seed in zip(runs, (4, 9)):
+        info = json.loads((run / "run.json").read_text())
+        assert info["status"] == "finished" and info["seed"] == seed
+        saved = (run / ".hydra" / "config.yaml").read_text()
+        assert f"seed: {seed}\n" in saved and "seeds: 0\n" in saved
+        assert f"seed={seed}" in (run / ".hydra" / "overrides.yaml").read_text()
+    # the single-seed command of seed 9 finds its run, finished
+    assert "already finished, nothing to do" in cli(TINY + ["trainer.total_steps=300", "seed=9"], tmp_path).stdout
+    assert "seeds=4  (seeds 0-3 in one process)" in cli(["--help"], tmp_path).stdout
+
+
+def test_seeds_at_different_steps_are_refused_and_nothing_is_written(tmp_path):
+    base = TINY + ["trainer.total_steps=2000", "trainer.checkpoint_every=100"]
+    proc = _start(tmp_path, base + ["seed=0"])
+    _wait_for_checkpoint(tmp_path, proc)
+    proc.kill()
+    proc.communicate()
+    (seed0,) = run_dirs(tmp_path)
+    before = {p: p.stat().st_mtime_ns for p in seed0.rglob("*") if p.is_file()}
+    res = cli(base + ["seeds=2"], tmp_path, check=False)
+    assert res.returncode == 2 and "different steps (seed 0: " in res.stderr and "seed 1: none" in res.stderr
+    assert "Traceback" not in res.stderr
+    assert run_dirs(tmp_path) == [seed0] and not (seed0.parent / "seed1").exists()
+    assert before == {p: p.stat().st_mtime_ns for p in seed0.rglob("*") if p.is_file() and p in before}
+
+
+@pytest.mark.parametrize("override, message", [
+    (["algo=dqn", "env=cartpole", "seeds=2"], "algo=dqn runs one seed per process"),
+    (["seeds=[1,1]"], "repeats a seed"),
+    (["seeds=-1"], "seeds must be >= 0"),
+    (["seeds=two"], "give a count"),
+])
+def test_bad_seeds_are_refused_before_any_compute(tmp_path, override, message):
+    res = cli(TINY + override, tmp_path, check=False)
+    assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert "Traceback" not in res.stderr and not run_dirs(tmp_path)

@@ -1,5 +1,5 @@
 """Learning checks with budgets and thresholds measured over 10 seeds on this 2-core CPU
-(the three runs go two at a time with one torch thread each).
+(the four runs go two at a time with one torch thread each).
 
 - SAC on Pendulum, the quickstart preset (6000 env steps, 128x128): final evaluation
   returns of seeds 0-9: -169, -217, -124, -176, -207, -97, -124, -173, -122, -194
@@ -30,14 +30,20 @@ RUNS = {
     "sac": ["experiment=quickstart", "algo=sac", "seed=3"],
     "discor_sac": ["experiment=quickstart", "algo=discor_sac", "seed=4"],
     "dqn": DQN_CARTPOLE + ["seed=5"],
+    # two seeds trained together (fused networks): each must learn as a single run does
+    "sac_seeds": ["experiment=quickstart", "algo=sac", "seeds=[6,7]"],
 }
+
+
+def _rows(run_dir):
+    with open(run_dir / "eval.csv") as f:
+        return [(int(r["step"]), float(r["return_mean"])) for r in csv.DictReader(f)]
 
 
 def _eval(workdir, args):
     cli(args + ["trainer.progress_bar=false", "threads=1"], workdir, timeout=900)
-    (run_dir,) = run_dirs(workdir)
-    with open(run_dir / "eval.csv") as f:
-        return [(int(r["step"]), float(r["return_mean"])) for r in csv.DictReader(f)]
+    rows = [_rows(run_dir) for run_dir in run_dirs(workdir)]
+    return rows if any(a.startswith("seeds=") for a in args) else rows[0]
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +53,7 @@ def curves(tmp_path_factory):
         return name, _eval(tmp_path_factory.mktemp(name), RUNS[name])
 
     with ThreadPoolExecutor(2) as pool:  # the longest first
-        return dict(pool.map(one, ["discor_sac", "sac", "dqn"]))
+        return dict(pool.map(one, ["discor_sac", "sac_seeds", "sac", "dqn"]))
 
 
 def test_sac_learns_pendulum(curves):
@@ -59,6 +65,14 @@ def test_sac_learns_pendulum(curves):
 def test_discor_sac_learns_pendulum(curves):
     rows = curves["discor_sac"]
     assert rows[-1][1] > -400.0, f"final evaluation return {rows[-1][1]:.1f} (first {rows[0][1]:.1f})"
+
+
+def test_sac_seeds_trained_together_each_learn_pendulum(curves):
+    """Single runs of seeds 6 and 7 ended at -124 and -173 (the list above)."""
+    assert len(curves["sac_seeds"]) == 2
+    for rows in curves["sac_seeds"]:
+        assert rows[-1][0] == 6000
+        assert rows[-1][1] > -400.0, f"final evaluation return {rows[-1][1]:.1f} (first {rows[0][1]:.1f})"
 
 
 def test_dqn_learns_cartpole(curves):

@@ -8,6 +8,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+COUNTERS = ("step",)  # optimiser state shared by all elements; every other entry is per element
 _KEY = "_flat_buffers"  # kept in the module's __dict__: not a parameter, not in state_dict
 
 
@@ -94,7 +95,6 @@ def _as_flat(state: dict) -> dict:
         merged = {}
     else:
         # per-element buffers (Adam's moments, RMSprop's averages) concatenated; counters shared
-        merged = {k: torch.cat([s[k].reshape(-1) for s in per]) if torch.is_tensor(v) and v.dim() > 0 else v
-                  for k, v in per[0].items()}
+        merged = {k: v if k in COUNTERS else torch.cat([s[k].reshape(-1) for s in per]) for k, v in per[0].items()}
     group = dict(state["param_groups"][0], params=[0])
     return {"state": {0: merged} if merged else {}, "param_groups": [group]}

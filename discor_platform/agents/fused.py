@@ -15,7 +15,7 @@ from typing import Callable, List, Sequence
 import torch
 from torch import nn
 
-from discor_platform.agents.flat import FlatOptimizer
+from discor_platform.agents.flat import COUNTERS, FlatOptimizer
 from discor_platform.agents.networks import EnsembleMLP
 
 
@@ -70,7 +70,7 @@ def _set_seed_row(flat: torch.Tensor, module: nn.Module, K: int, k: int, row: to
 def _seed_state(state: dict, take: Callable[[torch.Tensor], torch.Tensor]) -> dict:
     """An optimiser state_dict over one stacked tensor as seed k's: per-element buffers
     through ``take``, shared counters (Adam's step) as they are."""
-    per = {i: {name: take(v) if torch.is_tensor(v) and v.dim() > 0 else v for name, v in s.items()}
+    per = {i: {name: v if name in COUNTERS else take(v) for name, v in s.items()}
            for i, s in state["state"].items()}
     return {"state": per, "param_groups": state["param_groups"]}
 
@@ -82,7 +82,7 @@ def _load_seed_state(opt: torch.optim.Optimizer, param: torch.Tensor, state: dic
         return  # saved before the first step: nothing to restore
     current = opt.state[param]
     for name, v in saved.items():
-        if torch.is_tensor(v) and v.dim() > 0:
+        if name not in COUNTERS:
             if name not in current:
                 current[name] = torch.zeros_like(param)
             put(current[name], v.to(param.device))

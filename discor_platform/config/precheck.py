@@ -131,6 +131,7 @@ def print_help(config_dir: str) -> None:
             "  e.g. python -m discor_platform env=hammer algo=sac seed=3",
             "       python -m discor_platform -m env=pendulum seed=0,1,2      (a local sweep)",
             "       python -m discor_platform experiment=quickstart",
+            "       python -m discor_platform env=halfcheetah algo=discor_sac seeds=4  (seeds 0-3 in one process)",
             "",
             "Config groups (group=option; debug and variant are appended with +, e.g. +debug=smoke):",
         ]
@@ -138,7 +139,8 @@ def print_help(config_dir: str) -> None:
             lines.append(f"  {g}: {', '.join(group_options(g))}")
         lines += [
             "",
-            "Common keys: seed, device (cpu|cuda|auto), threads, trainer.total_steps, trainer.warmup_steps,",
+            "Common keys: seed, seeds (K, or a list: trained together, SAC agents), device (cpu|cuda|auto),",
+            "  precision (fp32|bf16), threads, trainer.total_steps, trainer.warmup_steps,",
             "  trainer.eval_every, trainer.eval_episodes, trainer.checkpoint_every, trainer.updates_per_step,",
             "  algo.batch_size, algo.hidden_sizes=[256,256], env.num_envs, env.reward_noise_std, env.task.",
             "Show the composed config: --cfg job.  Hydra's own flags: --hydra-help.",

@@ -251,6 +251,9 @@ class LoggerConfig:
 @dataclass
 class RunConfig:
     seed: int = 0
+    # > 0: train seeds seed .. seed+K-1 together in one process (or a list of seeds): the
+    # fused networks of run_seeds.py; each seed writes its own single-run directory.
+    seeds: Any = 0
     device: str = "cpu"               # cpu | cuda | auto
     # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
     precision: str = "fp32"

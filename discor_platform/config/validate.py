@@ -177,9 +177,37 @@ def check_compatible(cfg: DictConfig) -> None:
 
         _require(torch.cuda.is_available(), "device=cuda but no CUDA device is visible; valid choices here: cpu, auto")
     check_sources(cfg)
+    check_seeds(cfg)
     from discor_platform.envs import check_env_config
 
     check_env_config(env)
+
+
+FUSED_WEIGHTINGS = ("uniform", "per", "discor")
+
+
+def check_seeds(cfg: DictConfig) -> None:
+    """``seeds``: a count K >= 0 or a list of distinct seeds, for what run_seeds.py can fuse."""
+    seeds = cfg.seeds
+    if isinstance(seeds, bool) or not (isinstance(seeds, int) or OmegaConf.is_list(seeds)):
+        raise ConfigError(f"seeds={seeds!r}: give a count (seeds=4: seed .. seed+3) or a list (seeds=[1,5,9])")
+    if isinstance(seeds, int):
+        _require(seeds >= 0, f"seeds must be >= 0 (0: one run of seed), got {seeds}")
+        if seeds == 0:
+            return
+    else:
+        ok = len(seeds) > 0 and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
+        _require(ok, f"seeds={list(seeds)}: a list of seeds needs integers, at least one")
+        _require(len(set(seeds)) == len(seeds), f"seeds={list(seeds)} repeats a seed")
+    algo = cfg.algo
+    _require(algo.name == "sac",
+             f"seeds= trains several seeds in one process for the SAC agents (algo=sac, per_sac, discor_sac); "
+             f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
+    _require(algo.weighting.name in FUSED_WEIGHTINGS,
+             f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")
+    _require(cfg.env.suite != "metaworld_mt",
+             f"seeds= is for single-task envs; env={cfg.env.name} is multi-task (its per-task temperatures are "
+             "not fused): sweep it with -m seed=...")
 
 
 def validate(cfg: DictConfig) -> None:

@@ -6,7 +6,8 @@ from pathlib import Path
 
 
 class WandbSink:
-    def __init__(self, cfg, run_dir: Path, run_id: str, config: dict, name: str):
+    def __init__(self, cfg, run_dir: Path, run_id: str, config: dict, name: str, reinit=None):
+        """``reinit="create_new"``: several runs open at once in one process (seeds trained together)."""
         try:
             import wandb
         except ImportError:
@@ -14,7 +15,8 @@ class WandbSink:
 
             raise ConfigError("logger=wandb needs wandb: pip install 'discor_platform[wandb]'") from None
         self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=cfg.wandb_mode,
-                              id=run_id, resume="allow", dir=str(run_dir), config=config, name=name)
+                              id=run_id, resume="allow", dir=str(run_dir), config=config, name=name,
+                              **({"reinit": reinit} if reinit else {}))
 
     def log(self, prefix: str, row: dict) -> None:
         self.run.log({f"{prefix}/{k}": v for k, v in row.items() if k != "step"} | {"env_step": row["step"]})

@@ -1,0 +1,105 @@
+"""K seeds of one configuration in one process: each seed is a full single run (its own
+environments, replay, training distribution, evaluator, logs, checkpoints and RNG streams;
+a ``Trainer`` each), and only the gradient update is shared: one call of the fused agent
+(agents/fused.py) on the K batches stacked. Collection, logging, evaluation and
+checkpoints are the single-seed Trainer's own code, run per seed."""
+from __future__ import annotations
+
+import signal
+from typing import List
+
+import torch
+from tqdm import tqdm
+
+from discor_platform.trainer import RunInterrupted, Trainer
+
+
+class SeedView:
+    """Seed k of a fused agent or weighting, as its Trainer sees it: the single-seed object
+    (whose tensors are views of the stacks) for everything, except that its state is read
+    and written through the fused optimisers."""
+
+    def __init__(self, fused, k: int, single):
+        self._fused, self._k, self._single = fused, k, single
+
+    def __getattr__(self, name):
+        return getattr(self._single, name)
+
+    def state_dict(self) -> dict:
+        return self._fused.seed_state_dict(self._k)
+
+    def load_state_dict(self, state: dict) -> None:
+        self._fused.load_seed_state_dict(self._k, state)
+
+
+def _seed(info: dict, k: int) -> dict:
+    return {name: v[k] for name, v in info.items()}
+
+
+class FusedTrainer:
+    def __init__(self, lanes: List[Trainer], agent, weighting=None):
+        """``weighting``: a fused training distribution (DisCor), else each seed's own
+        (uniform, PER: sampling and priorities are per seed and cheap) is used."""
+        self.lanes, self.agent, self.weighting = lanes, agent, weighting
+        self.batch_size = lanes[0].cfg.algo.batch_size
+        self.device = lanes[0].device
+        self._stop_signal = None
+
+    def _learn(self, prev: int) -> None:
+        lanes = self.lanes
+        n = lanes[0]._updates_due(prev)
+        if not all(t.replay.can_sample(self.batch_size) for t in lanes):
+            return
+        for _ in range(n):
+            idx = [t.weighting.sample(t.replay, self.batch_size, t.rng, t.step) for t in lanes]
+            batches = [t.replay.get(i, self.device) for t, i in zip(lanes, idx)]
+            batch = {key: torch.stack([b[key] for b in batches]) for key in batches[0]}
+            if self.weighting is not None:
+                weights = self.weighting.weights(None, batch, self.agent)
+            else:
+                weights = torch.stack([t.weighting.weights(i, b, t.agent) for t, i, b in zip(lanes, idx, batches)])
+            info = self.agent.update(batch, weights)
+            if self.weighting is not None:
+                info.update(self.weighting.observe(None, batch, info, self.agent))
+            for k, t in enumerate(lanes):
+                info_k = _seed(info, k)
+                if self.weighting is None:
+                    info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
+                t.record_update(info_k, weights[k])
+
+    def _on_signal(self, signum, frame):
+        if signum == signal.SIGINT and self._stop_signal is not None:
+            raise KeyboardInterrupt
+        self._stop_signal = signum
+
+    def run(self, resumed: bool) -> None:
+        lanes, first = self.lanes, self.lanes[0]
+        if not resumed:
+            for t in lanes:
+                t.source.start()
+                t.evaluate()
+        first._on_signal = self._on_signal  # one handler for the process, installed as a run's
+        old = first.install_signal_handlers()
+        bar = tqdm(total=first.t.total_steps, initial=first.step, unit="step", dynamic_ncols=True,
+                   disable=not first.t.progress_bar, mininterval=1.0, desc=f"{len(lanes)} seeds")
+        for t in lanes:
+            t.start_clock()
+        try:
+            while first.step < first.t.total_steps:
+                if self._stop_signal is not None:
+                    for t in lanes:
+                        t.checkpoint()
+                    raise RunInterrupted(self._stop_signal, first.step, old.get(self._stop_signal))
+                prev = first.step
+                for t in lanes:
+                    t._collect()
+                if any(t.step != first.step for t in lanes):  # the same envs and settings: cannot happen
+                    raise RuntimeError(f"seeds out of step: {[t.step for t in lanes]}")
+                self._learn(prev)
+                for t in lanes:
+                    t.after_learning(prev, bar if t is first else None)
+                bar.update(first.step - prev)
+        finally:
+            bar.close()
+            for s, h in old.items():
+                signal.signal(s, h)

@@ -1,0 +1,112 @@
+"""``seeds=K`` (seeds seed .. seed+K-1) or ``seeds=[a,b,...]``: several seeds of one
+configuration trained in one process with their networks fused (fused_trainer.py). Each
+seed writes the run directory a single run of that seed writes (the same path, config,
+logs and checkpoints), so the results pipeline, resume and a later single-seed command all
+see ordinary runs. Every seed's directory is checked before anything is written."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List
+
+from omegaconf import DictConfig
+
+from discor_platform import rundir
+from discor_platform.config.validate import ConfigError
+from discor_platform.fused_trainer import FusedTrainer, SeedView
+from discor_platform.run import _threads, build_lane, check_run_dir, open_run_dir, record_outcome
+
+
+def seed_list(cfg: DictConfig) -> List[int]:
+    if isinstance(cfg.seeds, int):
+        return [int(cfg.seed) + i for i in range(int(cfg.seeds))]
+    return [int(s) for s in cfg.seeds]
+
+
+def _seed_cfg(cfg: DictConfig, seed: int) -> DictConfig:
+    """The configuration a single run of ``seed`` has."""
+    one = cfg.copy()
+    one.seed, one.seeds = seed, 0
+    return one
+
+
+def _seed_overrides(overrides, seed: int) -> List[str]:
+    kept = [o for o in overrides if rundir._override_key(o) not in ("seed", "seeds")]
+    return kept + [f"seed={seed}"]
+
+
+def _seed_dirs(cfg, hydra_cfg, seeds) -> List[Path]:
+    """Each seed's single-run directory; under an explicit hydra.run.dir, <dir>/seed<s>."""
+    choices, overrides = hydra_cfg.runtime.choices, list(hydra_cfg.overrides.task)
+    out = Path(hydra_cfg.runtime.output_dir)
+    if Path(rundir.run_dir_name(choices, overrides, cfg.seed)) == out:
+        return [Path(rundir.run_dir_name(choices, overrides, s)) for s in seeds]
+    return [out / f"seed{s}" for s in seeds]
+
+
+def _common_checkpoints(todo) -> set | None:
+    """The checkpoint steps every seed has (None: no seed has one); a mixture refuses."""
+    steps = {seed: set(lane_ckpt.steps()) for seed, lane_ckpt in todo}
+    if not any(steps.values()):
+        return None
+    common = set.intersection(*steps.values())
+    if not common:
+        at = ", ".join(f"seed {s}: {max(v) if v else 'none'}" for s, v in steps.items())
+        raise ConfigError(f"the seeds' checkpoints are at different steps ({at}), so they cannot resume together; "
+                          "resume each with seed=<n> (no seeds=), or pass the seeds that share a step")
+    return common
+
+
+def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
+    from discor_platform.checkpoint import Checkpointer
+
+    seeds = seed_list(cfg)
+    cfgs = [_seed_cfg(cfg, s) for s in seeds]
+    dirs = _seed_dirs(cfg, hydra_cfg, seeds)
+    checked = [(c, d, check_run_dir(c, d)) for c, d in zip(cfgs, dirs)]  # every check before any write
+    todo = [(c, d, info) for c, d, info in checked if info is not None]
+    if not todo:
+        return "already finished"
+    common = _common_checkpoints([(c.seed, Checkpointer(d / "checkpoints", c.trainer.keep_checkpoints))
+                                  for c, d, _ in todo])
+    overrides = list(hydra_cfg.overrides.task)
+    for c, d, info in todo:
+        open_run_dir(c, hydra_cfg, d, info, _seed_overrides(overrides, c.seed))
+    choices = dict(hydra_cfg.runtime.choices)
+    with record_outcome([info for _, _, info in todo], [d for _, d, _ in todo]):
+        threads = _threads(cfg, hydra_cfg)
+        lanes = [build_lane(c, d, info, choices, threads, wandb_reinit="create_new") for c, d, info in todo]
+        trainers = [lane.trainer for lane in lanes]
+        agents = [t.agent for t in trainers]
+        agent = type(agents[0]).fuse(agents)
+        weightings = [t.weighting for t in trainers]
+        fuse = getattr(type(weightings[0]), "fuse", None)
+        weighting = fuse(weightings, agent) if fuse else None
+        for k, t in enumerate(trainers):
+            t.agent = SeedView(agent, k, agents[k])
+            if weighting is not None:
+                t.weighting = SeedView(weighting, k, weightings[k])
+        try:
+            restored = _restore(lanes, common)
+            print(f"discor_platform: training seeds {[c.seed for c, _, _ in todo]} together")
+            FusedTrainer(trainers, agent, weighting).run(resumed=restored)
+        finally:
+            for lane in lanes:
+                lane.close()
+        for lane in lanes:
+            lane.finished()
+    return "finished"
+
+
+def _restore(lanes, common) -> bool:
+    """Load every seed at the newest step all of them can read; False when starting fresh."""
+    while common:
+        loaded = [lane.trainer.checkpointer.load_latest(steps=common) for lane in lanes]
+        steps = {r[0] if r else None for r in loaded}
+        if len(steps) == 1 and None not in steps:
+            for lane, r in zip(lanes, loaded):
+                lane.restore(r)
+            return True
+        common = common - {max(common)}  # a damaged checkpoint in some seed: an older shared step
+    for lane in lanes:
+        lane.restore(None)
+    return False
