@@ -22,12 +22,12 @@ HERE = Path(__file__).resolve().parent
 WARMUP = 1000
 
 
-def rate(algo: str, steps: int, seeds: int, precision: str, env: str) -> float:
+def rate(algo: str, steps: int, seeds: int, precision: str, env: str, device: str = "cpu") -> float:
     """Median env steps/s per seed over the log windows after the first post-warm-up one."""
     with tempfile.TemporaryDirectory() as cwd:
         total = WARMUP + steps
         args = [f"env={env}", f"algo={algo}", "algo.hidden_sizes=[256,256]", "algo.batch_size=256",
-                f"precision={precision}", f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}",
+                f"precision={precision}", f"device={device}", f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}",
                 f"trainer.log_every={steps // 4}", f"trainer.eval_every={10 * total}", "trainer.eval_episodes=1",
                 f"trainer.checkpoint_every={10 * total}", "trainer.progress_bar=false", "hydra.run.dir=run"]
         if seeds > 1:
@@ -47,21 +47,23 @@ def main() -> None:
     p.add_argument("--precision", default="fp32")
     p.add_argument("--steps", type=int, default=1200)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--device", default="cpu", help="cpu | cuda (the GPU measurement)")
     a = p.parse_args()
     single, fused = [], []
     for rep in range(a.repeats):  # alternate, so drift on a shared machine hits both alike
-        single.append(rate(a.algo, a.steps, 1, a.precision, a.env))
-        fused.append(a.seeds * rate(a.algo, a.steps, a.seeds, a.precision, a.env))
+        single.append(rate(a.algo, a.steps, 1, a.precision, a.env, a.device))
+        fused.append(a.seeds * rate(a.algo, a.steps, a.seeds, a.precision, a.env, a.device))
         print(f"repeat {rep}: single {single[-1]:.1f} env steps/s, {a.seeds} seeds together {fused[-1]:.1f} "
               f"(all seeds)", flush=True)
     med_single, med_fused = statistics.median(single), statistics.median(fused)
-    summary = {"algo": a.algo, "env": a.env, "precision": a.precision, "seeds": a.seeds, "repeats": a.repeats,
+    summary = {"algo": a.algo, "env": a.env, "precision": a.precision, "device": a.device, "seeds": a.seeds,
+               "repeats": a.repeats,
                "sequential_env_steps_per_s": med_single, "fused_env_steps_per_s": med_fused,
                "speedup": med_fused / med_single, "raw": {"single": single, "fused": fused}}
     print(json.dumps({k: (round(v, 3) if isinstance(v, float) else v) for k, v in summary.items() if k != "raw"}))
     out = HERE / "out"
     out.mkdir(exist_ok=True)
-    (out / f"fused_seeds_{a.algo}_{a.precision}_k{a.seeds}.json").write_text(json.dumps(summary, indent=2))
+    (out / f"fused_seeds_{a.algo}_{a.precision}_{a.device}_k{a.seeds}.json").write_text(json.dumps(summary, indent=2))
 
 
 if __name__ == "__main__":

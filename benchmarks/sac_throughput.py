@@ -1,7 +1,7 @@
 """SAC training throughput on HalfCheetah-v5 (256x256, batch 256, one update per env step):
 discor_platform vs Stable-Baselines3, run alternately by this one command, medians of N.
 
-    python benchmarks/sac_throughput.py [--steps 2000] [--repeats 3]
+    python benchmarks/sac_throughput.py [--steps 2000] [--repeats 3] [--precision bf16] [--compile]
 
 Both measure only the learning phase (after the warm-up of random actions) and include
 environment collection. Figures go to stdout and benchmarks/out/sac_throughput.json.
@@ -23,13 +23,13 @@ HERE = Path(__file__).resolve().parent
 WARMUP = 1000
 
 
-def ours(steps: int) -> dict:
+def ours(steps: int, extra=()) -> dict:
     with tempfile.TemporaryDirectory() as cwd:
         total = WARMUP + steps
         args = ["env=halfcheetah", "algo=sac", "algo.hidden_sizes=[256,256]", "algo.batch_size=256",
                 f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}", f"trainer.log_every={steps // 4}",
                 f"trainer.eval_every={10 * total}", "trainer.eval_episodes=1", f"trainer.checkpoint_every={10 * total}",
-                "trainer.progress_bar=false", "hydra.run.dir=run"]
+                "trainer.progress_bar=false", "hydra.run.dir=run", *extra]
         subprocess.run([sys.executable, "-m", "discor_platform", *args], cwd=cwd, check=True, capture_output=True)
         with open(Path(cwd, "run", "train.csv")) as f:
             rows = [r for r in csv.DictReader(f) if int(r["step"]) > WARMUP + steps // 4]
@@ -62,25 +62,30 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--only", choices=["ours", "sb3"])
+    p.add_argument("--precision", default="fp32", help="ours: fp32 | bf16")
+    p.add_argument("--compile", action="store_true", help="ours: torch.compile the update")
     a = p.parse_args()
+    extra = [f"precision={a.precision}"] + (["compile=true"] if a.compile else [])
     if a.only:
-        print(json.dumps((ours if a.only == "ours" else sb3)(a.steps)))
+        print(json.dumps(ours(a.steps, extra) if a.only == "ours" else sb3(a.steps)))
         return
     results = {"ours": [], "sb3": []}
     for rep in range(a.repeats):
         for name in results:  # alternate, so drift on a shared machine hits both alike
-            out = subprocess.run([sys.executable, __file__, "--only", name, "--steps", str(a.steps)],
+            out = subprocess.run([sys.executable, __file__, "--only", name, "--steps", str(a.steps),
+                                  "--precision", a.precision, *(["--compile"] if a.compile else [])],
                                  check=True, capture_output=True, text=True).stdout
             results[name].append(json.loads(out.strip().splitlines()[-1]))
             print(f"repeat {rep} {name}: {results[name][-1]}", flush=True)
     med = {n: {k: statistics.median(r[k] for r in rs) for k in rs[0]} for n, rs in results.items()}
     ratio = med["ours"]["env_steps_per_s"] / med["sb3"]["env_steps_per_s"]
-    summary = {"medians": med, "ratio_env_steps_per_s": ratio, "repeats": a.repeats, "steps": a.steps,
+    summary = {"medians": med, "ratio_env_steps_per_s": ratio, "repeats": a.repeats, "steps": a.steps, "ours": extra,
                "torch_threads": os.environ.get("OMP_NUM_THREADS", "default"), "raw": results}
     print(json.dumps({"medians": med, "ratio_ours_over_sb3": round(ratio, 3)}, indent=2))
     out = HERE / "out"
     out.mkdir(exist_ok=True)
-    (out / "sac_throughput.json").write_text(json.dumps(summary, indent=2))
+    tag = a.precision + ("_compile" if a.compile else "")
+    (out / f"sac_throughput_{tag}.json").write_text(json.dumps(summary, indent=2))
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ seed: 0
 device: cpu
 # fp32 | bf16: the hidden layers' matmuls in bf16 autocast (3-6x faster on AMX CPUs and GPUs)
 precision: fp32
+# torch.compile the SAC update (optional; see README, Speed)
+compile: false
 threads: 0
 deterministic: true
 

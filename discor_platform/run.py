@@ -38,17 +38,25 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
+def _cores() -> int:
+    """The cores this process may run on (its affinity mask: taskset, cgroup cpusets)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def _threads(cfg, hydra_cfg) -> int:
-    """torch threads: the configured number, else this job's share of the cores (a SLURM
-    allocation, or cores // n_jobs for a parallel local sweep), else torch's default."""
+    """torch threads: the configured number, else this job's share of the cores it may use
+    (a SLURM allocation, or cores // n_jobs for a parallel local sweep, or all of them)."""
     if cfg.threads:
         return int(cfg.threads)
     if os.environ.get("SLURM_CPUS_PER_TASK"):
         return int(os.environ["SLURM_CPUS_PER_TASK"])
     n_jobs = hydra_cfg.launcher.get("n_jobs") if "launcher" in hydra_cfg else None
     if n_jobs and int(n_jobs) > 0:
-        return max(1, (os.cpu_count() or 1) // int(n_jobs))
-    return 0
+        return max(1, _cores() // int(n_jobs))
+    return _cores()
 
 
 def _seed_everything(cfg, threads: int) -> None:
@@ -165,7 +173,7 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, thr
     probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
     spec = spec_of(cfg.env, probe)
     mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
-    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision)
+    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision, cfg.compile)
     rng = np.random.default_rng([cfg.seed, 0xDA7A])
     if exact:
         replay, source = ExactTable(mdp), ExactSource()

@@ -216,3 +216,27 @@ def test_bad_seeds_are_refused_before_any_compute(tmp_path, override, message):
     res = cli(TINY + override, tmp_path, check=False)
     assert res.returncode == 2 and message in res.stderr, res.stderr
     assert "Traceback" not in res.stderr and not run_dirs(tmp_path)
+
+
+def test_compiled_loss_passes_equal_the_eager_ones():
+    """compile=true changes kernels, not values: the critic and actor losses and their
+    gradients through torch.compile match the eager functions (the noise-free parts)."""
+    torch.manual_seed(0)
+    cfg = OmegaConf.structured(SACConfig(hidden_sizes=[16, 16]))
+    agent = SAC(cfg, SPEC, CPU, compile_=True)
+    b = _batch(np.random.default_rng(2))
+    with torch.no_grad():
+        pi, logp = agent._policy_forward_eager(torch.cat([b["obs"], b["next_obs"]]))
+    args = (b["obs"], b["action"], b["next_obs"], pi[32:], logp[32:], b["reward"], b["terminated"], b["discount"],
+            torch.full((32,), 1 / 32), torch.tensor(0.2))
+    results = []
+    for fn in (agent._critic_forward_eager, agent._critic_forward):
+        agent.critic_opt.zero_grad()
+        loss, q, target = fn(*args)
+        loss.sum().backward()
+        results.append((loss.detach(), target, agent.critic_opt.flat.grad.clone()))
+    for eager, compiled in zip(*results):
+        np.testing.assert_allclose(compiled.numpy(), eager.numpy(), rtol=1e-4, atol=1e-6)
+    a = (b["obs"], pi[:32], logp[:32], torch.tensor(0.2))
+    np.testing.assert_allclose(agent._actor_forward(*a).detach().numpy(),
+                               agent._actor_forward_eager(*a).detach().numpy(), rtol=1e-5)

@@ -7,11 +7,11 @@ offers ``make_error_model()``, ``propose_next_actions(next_obs)``,
 from __future__ import annotations
 
 
-def make_agent(cfg, spec, device, trainer_cfg, mdp=None, precision: str = "fp32"):
+def make_agent(cfg, spec, device, trainer_cfg, mdp=None, precision: str = "fp32", compile_: bool = False):
     if cfg.name == "sac":
         from discor_platform.agents.sac import SAC
 
-        return SAC(cfg, spec, device, precision)
+        return SAC(cfg, spec, device, precision, compile_)
     if cfg.name == "dqn":
         from discor_platform.agents.dqn import DQN
 

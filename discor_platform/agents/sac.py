@@ -39,7 +39,7 @@ class SAC:
     # DisCor's error target bootstraps from a fresh policy sample a''' ~ pi(.|s').
     resample_error_actions = True
 
-    def __init__(self, cfg, spec, device: torch.device, precision: str = "fp32"):
+    def __init__(self, cfg, spec, device: torch.device, precision: str = "fp32", compile_: bool = False):
         obs_dim, act_dim = int(np.prod(spec.obs_shape)), spec.action_dim
         self.obs_dim, self.act_dim, self.obs_shape = obs_dim, act_dim, tuple(spec.obs_shape)
         self.cfg, self.device = cfg, device
@@ -59,6 +59,8 @@ class SAC:
         self.actor_opt = FlatOptimizer(self.actor, lr=cfg.actor_lr)
         self.critic_opt = FlatOptimizer(self.critic, lr=cfg.critic_lr)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.alpha_lr) if cfg.learn_alpha else None
+        self.compiled = compile_
+        self._bind_forwards(compile_)
 
     n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
 
@@ -79,6 +81,7 @@ class SAC:
             F.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
         self.log_alpha = F.stack_params([a.log_alpha for a in agents], bool(self.cfg.learn_alpha))
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=self.cfg.alpha_lr) if self.cfg.learn_alpha else None
+        self._bind_forwards(self.compiled)  # this agent's networks, not the first seed's
         return self
 
     def seed_state_dict(self, k: int) -> dict:
@@ -137,34 +140,55 @@ class SAC:
             action = torch.tanh(self.actor(obs_t)[0]) if deterministic else self.actor.sample(obs_t)[0]
         return action.cpu().numpy()
 
+    def _policy_forward_eager(self, obs):
+        with self.compute():
+            return self.actor.sample(obs)
+
+    def _critic_forward_eager(self, obs, action, next_obs, next_action, next_log_prob, reward, terminated, discount,
+                              weights, alpha):
+        with self.compute():
+            with torch.no_grad():
+                next_q = self.q_values(self.critic_target, next_obs, next_action)
+                target = L.soft_target(reward, terminated, discount, next_q, next_log_prob, alpha)
+            q = self.q_values(self.critic, obs, action)
+        return L.weighted_bellman_loss(q, target, weights), q, target  # a loss per seed with seeds
+
+    def _actor_forward_eager(self, obs, pi_action, log_prob, alpha):
+        # A new autocast region: the critics' weights have just changed.
+        with self.compute():
+            q_pi = self.q_values(self.critic, obs, pi_action)
+        return L.actor_loss(q_pi, log_prob, alpha)
+
+    def _bind_forwards(self, compile_: bool) -> None:
+        """The forward passes of an update, eager or through torch.compile (fused elementwise
+        kernels, forward and backward; the first calls compile, ~10-30 s). Three regions, each
+        backpropagated once: the policy sample, the critic loss, the actor loss."""
+        names = ("_policy_forward", "_critic_forward", "_actor_forward")
+        for name in names:
+            eager = getattr(self, name + "_eager")
+            setattr(self, name, torch.compile(eager, dynamic=False) if compile_ else eager)
+
     def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
         flat = lambda x: x.flatten(x.dim() - len(self.obs_shape))  # noqa: E731  (the observation axes)
         obs, action, next_obs = flat(batch["obs"]), batch["action"], flat(batch["next_obs"])
-        B = obs.shape[-2]
         alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
         # One actor pass serves the target (s', under no-grad use) and the policy loss (s).
-        with self.compute():
-            pi_action, log_prob = self.actor.sample(torch.cat([obs, next_obs], dim=-2))
-            pi_action, next_action = pi_action[..., :B, :], pi_action[..., B:, :].detach()
-            log_prob, next_log_prob = log_prob[..., :B], log_prob[..., B:].detach()
-            with torch.no_grad():
-                next_q = self.q_values(self.critic_target, next_obs, next_action)
-                target = L.soft_target(batch["reward"], batch["terminated"], batch["discount"], next_q,
-                                       next_log_prob, alpha)
-            q = self.q_values(self.critic, obs, action)
-        critic_loss = L.weighted_bellman_loss(q, target, weights)  # one per seed with seeds
+        B = obs.shape[-2]
+        pi_action, log_prob = self._policy_forward(torch.cat([obs, next_obs], dim=-2))
+        pi_action, next_action = pi_action[..., :B, :], pi_action[..., B:, :].detach()
+        log_prob, next_log_prob = log_prob[..., :B], log_prob[..., B:].detach()
+        critic_loss, q, target = self._critic_forward(obs, action, next_obs, next_action, next_log_prob,
+                                                      batch["reward"], batch["terminated"], batch["discount"],
+                                                      weights, alpha)
         self.critic_opt.zero_grad()
         critic_loss.sum().backward()
         self.critic_opt.step()
 
         # The policy gradient flows through the critics' inputs, not into their weights.
-        # A new autocast region: the critics' weights have just changed.
         self.critic.requires_grad_(False)
-        with self.compute():
-            q_pi = self.q_values(self.critic, obs, pi_action)
+        actor_loss = self._actor_forward(obs, pi_action, log_prob, alpha)
         self.critic.requires_grad_(True)
-        actor_loss = L.actor_loss(q_pi, log_prob, alpha)
         self.actor_opt.zero_grad()
         actor_loss.sum().backward()
         self.actor_opt.step()

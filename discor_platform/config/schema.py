@@ -257,6 +257,9 @@ class RunConfig:
     device: str = "cpu"               # cpu | cuda | auto
     # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
     precision: str = "fp32"
+    # torch.compile the SAC update's forward passes (off by default: ~10-30 s to compile,
+    # needs a C++ compiler on CPU; see benchmarks/compile_speed.py for when it pays)
+    compile: bool = False
     # torch intra-op threads; 0 = torch's default. Parallel local sweeps must share cores.
     threads: int = 0
     deterministic: bool = True
