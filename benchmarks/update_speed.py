@@ -107,6 +107,8 @@ def main() -> None:
     if not a.no_compile:
         variants += [("compile_fp32", "fp32", True, 1), ("compile_bf16", "bf16", True, 1)]
     variants += [(f"fused{a.seeds}_fp32", "fp32", False, a.seeds), (f"fused{a.seeds}_bf16", "bf16", False, a.seeds)]
+    if not a.no_compile:
+        variants += [(f"fused{a.seeds}_bf16_compile", "bf16", True, a.seeds)]
     out = {"threads": torch.get_num_threads(), "repeats": a.repeats, "results": {}}
     for algo in a.algos:
         steps, first_call = {}, {}
