@@ -7,6 +7,8 @@
 - DisCor-SAC on Pendulum, the same budget and threshold: seeds 0-9 ended at -169, -216,
   -350, -172, -205, -97, -98, -173, -370, -778 (9 of 10; seed 9 had reached -431 at step
   5000 and dipped: 5-episode evaluations of a 6000-step run are noisy).
+- SAC seeds 6 and 7 trained together (seeds=2, precision=bf16), the same budget and
+  threshold: -122 and -172.
 - DQN on CartPole, 10k env steps (DQN_CARTPOLE): the mean evaluation return over steps
   3000-10000 (DQN oscillates on CartPole, so one evaluation is a poor summary) for seeds
   0-9: 207, 214, 166, 195, 207, 175, 181, 169, 204, 142 (10 of 10 above the threshold
@@ -30,8 +32,8 @@ RUNS = {
     "sac": ["experiment=quickstart", "algo=sac", "seed=3"],
     "discor_sac": ["experiment=quickstart", "algo=discor_sac", "seed=4"],
     "dqn": DQN_CARTPOLE + ["seed=5"],
-    # two seeds trained together (fused networks): each must learn as a single run does
-    "sac_seeds": ["experiment=quickstart", "algo=sac", "seeds=[6,7]"],
+    # two seeds trained together (fused networks) in bf16: each must learn as a single run does
+    "sac_seeds": ["experiment=quickstart", "algo=sac", "seed=6", "seeds=2", "precision=bf16"],
 }
 
 
@@ -68,7 +70,8 @@ def test_discor_sac_learns_pendulum(curves):
 
 
 def test_sac_seeds_trained_together_each_learn_pendulum(curves):
-    """Single runs of seeds 6 and 7 ended at -124 and -173 (the list above)."""
+    """Seeds 6 and 7 trained together with bf16 hidden layers; their fp32 single runs ended
+    at -124 and -173 (the list above), this pair at -122 and -172 when measured."""
     assert len(curves["sac_seeds"]) == 2
     for rows in curves["sac_seeds"]:
         assert rows[-1][0] == 6000
