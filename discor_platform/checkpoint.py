@@ -42,12 +42,16 @@ class Checkpointer:
         self.dir = Path(directory)
         self.keep = int(keep)
 
+    @staticmethod
+    def _step(path: Path) -> int:
+        return int(path.name.split("_")[1])
+
     def _complete(self):
         """Complete checkpoints, newest first."""
         if not self.dir.is_dir():
             return []
         found = [p for p in self.dir.glob("step_*") if (p / "COMPLETE").is_file()]
-        return sorted(found, key=lambda p: int(p.name.split("_")[1]), reverse=True)
+        return sorted(found, key=self._step, reverse=True)
 
     def save(self, step: int, state: dict) -> Path:
         final = self.dir / f"step_{step:012d}"
@@ -75,12 +79,12 @@ class Checkpointer:
 
     def steps(self) -> list:
         """Steps of the complete checkpoints, newest first."""
-        return [int(p.name.split("_")[1]) for p in self._complete()]
+        return [self._step(p) for p in self._complete()]
 
     def load_latest(self, map_location="cpu", steps=None) -> Optional[Tuple[int, dict]]:
         """The newest readable checkpoint (among ``steps`` if given)."""
         for path in self._complete():
-            if steps is not None and int(path.name.split("_")[1]) not in steps:
+            if steps is not None and self._step(path) not in steps:
                 continue
             try:
                 marker = json.loads((path / "COMPLETE").read_text())

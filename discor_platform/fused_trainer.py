@@ -43,7 +43,6 @@ class FusedTrainer:
         self.lanes, self.agent, self.weighting = lanes, agent, weighting
         self.batch_size = lanes[0].cfg.algo.batch_size
         self.device = lanes[0].device
-        self._stop_signal = None
 
     def _learn(self, prev: int) -> None:
         lanes = self.lanes
@@ -67,29 +66,24 @@ class FusedTrainer:
                     info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
                 t.record_update(info_k, weights[k])
 
-    def _on_signal(self, signum, frame):
-        if signum == signal.SIGINT and self._stop_signal is not None:
-            raise KeyboardInterrupt
-        self._stop_signal = signum
-
     def run(self, resumed: bool) -> None:
         lanes, first = self.lanes, self.lanes[0]
         if not resumed:
             for t in lanes:
                 t.source.start()
                 t.evaluate()
-        first._on_signal = self._on_signal  # one handler for the process, installed as a run's
-        old = first.install_signal_handlers()
+        old = first.install_signal_handlers()  # one handler for the process: the first seed's
         bar = tqdm(total=first.t.total_steps, initial=first.step, unit="step", dynamic_ncols=True,
                    disable=not first.t.progress_bar, mininterval=1.0, desc=f"{len(lanes)} seeds")
         for t in lanes:
             t.start_clock()
         try:
             while first.step < first.t.total_steps:
-                if self._stop_signal is not None:
+                stop = first._stop_signal
+                if stop is not None:
                     for t in lanes:
                         t.checkpoint()
-                    raise RunInterrupted(self._stop_signal, first.step, old.get(self._stop_signal))
+                    raise RunInterrupted(stop, first.step, old.get(stop))
                 prev = first.step
                 for t in lanes:
                     t._collect()

@@ -137,8 +137,8 @@ def _make_replay(algo, spec, dtype):
 class Lane:
     """One run's parts, built as a single run builds them: a Trainer and what must be closed."""
 
-    def __init__(self, cfg, run_dir: Path, info: RunInfo, trainer: Trainer, closers):
-        self.cfg, self.run_dir, self.info, self.trainer, self.closers = cfg, run_dir, info, trainer, closers
+    def __init__(self, run_dir: Path, info: RunInfo, trainer: Trainer, closers):
+        self.run_dir, self.info, self.trainer, self.closers = run_dir, info, trainer, closers
 
     def restore(self, restored) -> None:
         """Load a checkpoint (step, state), or start over without rows of a lost attempt."""
@@ -205,7 +205,7 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, thr
     closers = [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
     if exact:
         closers.append(probe.close)
-    return Lane(cfg, run_dir, info, trainer, closers)
+    return Lane(run_dir, info, trainer, closers)
 
 
 def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:

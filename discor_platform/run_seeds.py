@@ -101,12 +101,14 @@ def _restore(lanes, common) -> bool:
     """Load every seed at the newest step all of them can read; False when starting fresh."""
     while common:
         loaded = [lane.trainer.checkpointer.load_latest(steps=common) for lane in lanes]
-        steps = {r[0] if r else None for r in loaded}
-        if len(steps) == 1 and None not in steps:
+        if not all(loaded):
+            break  # some seed can read none of the shared steps
+        if len({step for step, _ in loaded}) == 1:
             for lane, r in zip(lanes, loaded):
                 lane.restore(r)
             return True
-        common = common - {max(common)}  # a damaged checkpoint in some seed: an older shared step
+        # a damaged checkpoint in some seed: the newest step every seed could read, or older
+        common = {s for s in common if s <= min(step for step, _ in loaded)}
     for lane in lanes:
         lane.restore(None)
     return False

@@ -40,24 +40,19 @@ def flat_buffer(module: nn.Module) -> torch.Tensor | None:
     return flat if first.data_ptr() == flat.data_ptr() else None
 
 
-@torch.no_grad()
-def polyak_(target: nn.Module, online: nn.Module, tau: float) -> None:
-    """theta_bar <- (1 - tau) theta_bar + tau theta: one lerp on flat buffers."""
+def matched_tensors(target: nn.Module, online: nn.Module):
+    """The two modules' parameters as matching tensor lists for a target update (Polyak,
+    hard copy): their flat buffers when both have one (one kernel), else tensor by tensor."""
     t, o = flat_buffer(target), flat_buffer(online)
     if t is not None and o is not None:
-        t.lerp_(o, tau)
-    else:
-        torch._foreach_lerp_(list(target.parameters()), list(online.parameters()), tau)
+        return [t], [o]
+    return list(target.parameters()), list(online.parameters())
 
 
 @torch.no_grad()
 def hard_update_(target: nn.Module, online: nn.Module) -> None:
-    """theta_bar <- theta (DQN's periodic target copy): one copy on flat buffers."""
-    t, o = flat_buffer(target), flat_buffer(online)
-    if t is not None and o is not None:
-        t.copy_(o)
-    else:
-        target.load_state_dict(online.state_dict())
+    """theta_bar <- theta (DQN's periodic target copy)."""
+    torch._foreach_copy_(*matched_tensors(target, online))
 
 
 class FlatOptimizer:
@@ -81,10 +76,10 @@ class FlatOptimizer:
         return self.opt.state_dict()
 
     def load_state_dict(self, state: dict) -> None:
-        self.opt.load_state_dict(_as_flat(state))
+        self.opt.load_state_dict(as_flat_state(state))
 
 
-def _as_flat(state: dict) -> dict:
+def as_flat_state(state: dict) -> dict:
     """A checkpoint's optimiser state over the separate parameters (before flattening) as the
     state over the one flat buffer: the moments concatenated in parameter order."""
     ids = state["param_groups"][0]["params"]

@@ -15,7 +15,7 @@ from typing import Callable, List, Sequence
 import torch
 from torch import nn
 
-from discor_platform.agents.flat import COUNTERS, FlatOptimizer
+from discor_platform.agents.flat import COUNTERS, FlatOptimizer, as_flat_state
 from discor_platform.agents.networks import EnsembleMLP
 
 
@@ -48,23 +48,23 @@ def bind_seed_views(singles: Sequence[nn.Module], stacked: nn.Module) -> None:
             p.data = s.data.view(K, *p.shape)[k]
 
 
-def seed_rows(flat: torch.Tensor, module: nn.Module, K: int) -> torch.Tensor:
-    """A per-element tensor over a stacked module's flat buffer as [K, N]: row k in the order
-    of a single seed's flat buffer (parameter by parameter)."""
+def _seed_blocks(flat: torch.Tensor, module: nn.Module, K: int, k: int):
+    """Seed k's slices of a per-element tensor over a stacked module's flat buffer, in the
+    order of a single seed's flat buffer (parameter by parameter)."""
     blocks, offset = [], 0
     for p in module.parameters():
-        blocks.append(flat[offset:offset + p.numel()].view(K, -1))
+        blocks.append(flat[offset:offset + p.numel()].view(K, -1)[k])
         offset += p.numel()
-    return torch.cat(blocks, dim=1)
+    return blocks
+
+
+def seed_row(flat: torch.Tensor, module: nn.Module, K: int, k: int) -> torch.Tensor:
+    return torch.cat(_seed_blocks(flat, module, K, k))
 
 
 def _set_seed_row(flat: torch.Tensor, module: nn.Module, K: int, k: int, row: torch.Tensor) -> None:
-    offset, at = 0, 0
-    for p in module.parameters():
-        n = p.numel() // K
-        flat[offset:offset + p.numel()].view(K, n)[k].copy_(row[at:at + n])
-        offset += p.numel()
-        at += n
+    blocks = _seed_blocks(flat, module, K, k)
+    torch._foreach_copy_(blocks, list(row.split([b.numel() for b in blocks])))
 
 
 def _seed_state(state: dict, take: Callable[[torch.Tensor], torch.Tensor]) -> dict:
@@ -99,12 +99,10 @@ class FusedFlatOptimizer(FlatOptimizer):
         self.n_seeds = n_seeds
 
     def seed_state_dict(self, k: int) -> dict:
-        return _seed_state(self.opt.state_dict(), lambda t: seed_rows(t, self.module, self.n_seeds)[k].clone())
+        return _seed_state(self.opt.state_dict(), lambda t: seed_row(t, self.module, self.n_seeds, k))
 
     def load_seed_state_dict(self, k: int, state: dict) -> None:
-        from discor_platform.agents.flat import _as_flat
-
-        _load_seed_state(self.opt, self.flat, _as_flat(state),
+        _load_seed_state(self.opt, self.flat, as_flat_state(state),
                          lambda cur, row: _set_seed_row(cur, self.module, self.n_seeds, k, row))
 
 

@@ -9,7 +9,6 @@ import contextlib
 import torch
 
 
-
 def compute(device: torch.device, precision: str):
     """The context an agent's forward and backward passes run under."""
     if precision == "bf16":

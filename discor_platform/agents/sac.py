@@ -13,7 +13,7 @@ from torch import nn
 
 from discor_platform.agents import fused as F
 from discor_platform.agents import sac_losses as L
-from discor_platform.agents.flat import FlatOptimizer, flatten_, polyak_
+from discor_platform.agents.flat import FlatOptimizer, flatten_, matched_tensors
 from discor_platform.agents.networks import StateActionEnsemble, mlp
 from discor_platform.agents.precision import compute
 
@@ -98,6 +98,10 @@ class SAC:
         if self.alpha_opt is not None:
             F.load_vector_seed_state_dict(self.alpha_opt, self.log_alpha, k, state["alpha_opt"])
 
+    def _flat_obs(self, obs: torch.Tensor) -> torch.Tensor:
+        """Observations [..., B, *obs_shape] as vectors [..., B, obs_dim] (any seed axis kept)."""
+        return obs.flatten(obs.dim() - len(self.obs_shape))
+
     def _per_seed_mean(self, x: torch.Tensor) -> torch.Tensor:
         """A logged mean: a scalar, or one per seed."""
         return x.flatten(1).mean(1) if self.n_seeds else x.mean()
@@ -128,10 +132,10 @@ class SAC:
     @torch.no_grad()
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
         with self.compute():
-            return self.actor.sample(next_obs.flatten(next_obs.dim() - len(self.obs_shape)))[0]
+            return self.actor.sample(self._flat_obs(next_obs))[0]
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
-        polyak_(target, online, self.tau)
+        L.polyak_(*matched_tensors(target, online), self.tau)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
@@ -169,8 +173,7 @@ class SAC:
             setattr(self, name, torch.compile(eager, dynamic=False) if compile_ else eager)
 
     def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
-        flat = lambda x: x.flatten(x.dim() - len(self.obs_shape))  # noqa: E731  (the observation axes)
-        obs, action, next_obs = flat(batch["obs"]), batch["action"], flat(batch["next_obs"])
+        obs, action, next_obs = self._flat_obs(batch["obs"]), batch["action"], self._flat_obs(batch["next_obs"])
         alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
         # One actor pass serves the target (s', under no-grad use) and the policy loss (s).
@@ -201,7 +204,7 @@ class SAC:
             self.alpha_opt.step()
             info["alpha_loss"] = alpha_loss.detach()
 
-        polyak_(self.critic_target, self.critic, self.tau)
+        L.polyak_(*matched_tensors(self.critic_target, self.critic), self.tau)
         td = (q - target.unsqueeze(-2)).detach()
         mean = self._per_seed_mean
         info.update(

@@ -60,7 +60,7 @@ def _require(ok: bool, msg: str) -> None:
 def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
     _require(cfg.device in ("cpu", "cuda", "auto"), f"device={cfg.device!r} is not valid; valid choices: cpu, cuda, auto")
-    _require(cfg.precision in PRECISIONS, f"precision={cfg.precision!r} is not valid; valid choices: {', '.join(PRECISIONS)}")
+    require_choice("precision", cfg.precision, PRECISIONS, "a precision")
     _require(cfg.precision == "fp32" or a.name != "fqi",
              f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
     _require(not cfg.compile or a.name == "sac", f"compile=true is for the SAC agents; algo={a.name} runs eager")

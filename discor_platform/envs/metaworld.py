@@ -6,7 +6,6 @@ instead: every episode is a function of its seed, which exact resume relies on.
 """
 from __future__ import annotations
 
-
 import gymnasium as gym
 import numpy as np
 

@@ -23,6 +23,7 @@ import torch.nn.functional as F
 from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_
 
+
 def _compute(agent):
     """The agent's arithmetic (fp32, or bf16 hidden layers: agents/precision.py), if it says."""
     return getattr(agent, "compute", contextlib.nullcontext)()
