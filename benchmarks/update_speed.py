@@ -27,6 +27,7 @@ from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
+from discor_platform.run import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.weighting import make_weighting
 
@@ -101,6 +102,7 @@ def main() -> None:
     p.add_argument("--no-compile", action="store_true", help="skip the torch.compile variants")
     a = p.parse_args()
     register()
+    set_determinism(True)  # as a run with the default config
     if a.threads:
         torch.set_num_threads(a.threads)
     variants = [("eager_fp32", "fp32", False, 1), ("eager_bf16", "bf16", False, 1)]

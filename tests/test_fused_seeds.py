@@ -88,7 +88,7 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
                 w = ref_discor[k].weights(None, batches[k], reference[k])
             else:
                 w = torch.full((B,), 1.0 / B)
-            noise.queue = [eps[k]]
+            noise.queue = [eps[k][:B], eps[k][B:]]  # a ~ pi(.|s), then a' ~ pi(.|s')
             info = reference[k].update(batches[k], w)
             if weighting == "discor":
                 ref_discor[k].observe(None, batches[k], info, reference[k])
@@ -99,7 +99,7 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
             w = fused_discor.weights(None, stacked, fused)
         else:
             w = torch.full((K, B), 1.0 / B)
-        noise.queue = [eps]
+        noise.queue = [eps[:, :B], eps[:, B:]]
         info = fused.update(stacked, w)
         if weighting == "discor":
             stats = fused_discor.observe(None, stacked, info, fused)

@@ -176,11 +176,11 @@ class SAC:
         obs, action, next_obs = self._flat_obs(batch["obs"]), batch["action"], self._flat_obs(batch["next_obs"])
         alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
-        # One actor pass serves the target (s', under no-grad use) and the policy loss (s).
-        B = obs.shape[-2]
-        pi_action, log_prob = self._policy_forward(torch.cat([obs, next_obs], dim=-2))
-        pi_action, next_action = pi_action[..., :B, :], pi_action[..., B:, :].detach()
-        log_prob, next_log_prob = log_prob[..., :B], log_prob[..., B:].detach()
+        # a ~ pi(.|s) for the policy loss (backpropagated); a' ~ pi(.|s') for the target under
+        # no-grad: a separate pass, so the actor's backward runs over B rows, not 2B.
+        pi_action, log_prob = self._policy_forward(obs)
+        with torch.no_grad():
+            next_action, next_log_prob = self._policy_forward(next_obs)
         critic_loss, q, target = self._critic_forward(obs, action, next_obs, next_action, next_log_prob,
                                                       batch["reward"], batch["terminated"], batch["discount"],
                                                       weights, alpha)
