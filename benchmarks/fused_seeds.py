@@ -22,12 +22,14 @@ HERE = Path(__file__).resolve().parent
 WARMUP = 1000
 
 
-def rate(algo: str, steps: int, seeds: int, precision: str, env: str, device: str = "cpu") -> float:
+def rate(algo: str, steps: int, seeds: int, precision: str, env: str, device: str = "cpu",
+         replay_device: str = "auto") -> float:
     """Median env steps/s per seed over the log windows after the first post-warm-up one."""
     with tempfile.TemporaryDirectory() as cwd:
         total = WARMUP + steps
         args = [f"env={env}", f"algo={algo}", "algo.hidden_sizes=[256,256]", "algo.batch_size=256",
-                f"precision={precision}", f"device={device}", f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}",
+                f"precision={precision}", f"device={device}", f"replay_device={replay_device}",
+                f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}",
                 f"trainer.log_every={steps // 4}", f"trainer.eval_every={10 * total}", "trainer.eval_episodes=1",
                 f"trainer.checkpoint_every={10 * total}", "trainer.progress_bar=false", "hydra.run.dir=run"]
         if seeds > 1:
@@ -48,15 +50,17 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=1200)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--device", default="cpu", help="cpu | cuda (the GPU measurement)")
+    p.add_argument("--replay-device", default="auto", help="auto | host | device (auto: on the GPU when --device cuda)")
     a = p.parse_args()
     single, fused = [], []
     for rep in range(a.repeats):  # alternate, so drift on a shared machine hits both alike
-        single.append(rate(a.algo, a.steps, 1, a.precision, a.env, a.device))
-        fused.append(a.seeds * rate(a.algo, a.steps, a.seeds, a.precision, a.env, a.device))
+        single.append(rate(a.algo, a.steps, 1, a.precision, a.env, a.device, a.replay_device))
+        fused.append(a.seeds * rate(a.algo, a.steps, a.seeds, a.precision, a.env, a.device, a.replay_device))
         print(f"repeat {rep}: single {single[-1]:.1f} env steps/s, {a.seeds} seeds together {fused[-1]:.1f} "
               f"(all seeds)", flush=True)
     med_single, med_fused = statistics.median(single), statistics.median(fused)
-    summary = {"algo": a.algo, "env": a.env, "precision": a.precision, "device": a.device, "seeds": a.seeds,
+    summary = {"algo": a.algo, "env": a.env, "precision": a.precision, "device": a.device,
+               "replay_device": a.replay_device, "seeds": a.seeds,
                "repeats": a.repeats,
                "sequential_env_steps_per_s": med_single, "fused_env_steps_per_s": med_fused,
                "speedup": med_fused / med_single, "raw": {"single": single, "fused": fused}}

@@ -3,13 +3,15 @@ on HalfCheetah-v5 sizes (obs 17, act 6, 256x256, batch 256, 50k random transitio
 way of running it, as a ratio to the eager fp32 single-seed step run in the same process:
 
   eager fp32 | eager bf16 | compile fp32 | compile bf16 | K seeds fused (fp32, bf16)
+  | the replay on the learner's device (replay/device.py), one seed and K fused
 
 For fused runs the figure is seed-updates/s (K x fused steps/s). Variants are interleaved
 over N repeats and the medians reported; torch.compile's first-call time is reported too.
 
     python benchmarks/update_speed.py [--algos sac discor_sac] [--seeds 4] [--repeats 3] [--threads 2]
+                                      [--device cuda]
 
-Writes benchmarks/out/update_speed.json.
+Writes benchmarks/out/update_speed_<device>.json.
 """
 from __future__ import annotations
 
@@ -27,20 +29,23 @@ from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
+from discor_platform.replay.device import DeviceReplay
 from discor_platform.run import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.weighting import make_weighting
 
 SPEC = EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000)
 FILL = 50_000
-CPU = torch.device("cpu")
+DEVICE = torch.device("cpu")  # --device
 
 
-def _lane(cfg, seed: int, precision: str, compile_: bool):
+def _lane(cfg, seed: int, precision: str, compile_: bool, device_replay: bool = False):
     torch.manual_seed(seed)
-    agent = make_agent(cfg.algo, SPEC, CPU, cfg.trainer, None, precision, compile_)
+    agent = make_agent(cfg.algo, SPEC, DEVICE, cfg.trainer, None, precision, compile_)
     replay = ReplayBuffer(cfg.algo.replay_size, SPEC.obs_shape, (6,), np.float32, np.float32)
-    weighting = make_weighting(cfg.algo.weighting, agent, replay, 1_000_000, CPU)
+    if device_replay:
+        replay = DeviceReplay(replay, DEVICE, seed)
+    weighting = make_weighting(cfg.algo.weighting, agent, replay, 1_000_000, DEVICE)
     rng = np.random.default_rng(seed)
     obs = rng.normal(size=(FILL, 17))
     replay.add(obs, rng.uniform(-1, 1, (FILL, 6)), rng.normal(size=FILL), obs[::-1],
@@ -49,22 +54,22 @@ def _lane(cfg, seed: int, precision: str, compile_: bool):
     return agent, weighting, replay, rng
 
 
-def build(algo: str, precision: str, compile_: bool, seeds: int):
+def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: bool = False):
     """A step function doing one learning step (of all seeds when seeds > 1)."""
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
         cfg = compose("config", overrides=[f"algo={algo}", "env=halfcheetah", "algo.replay_size=100000"])
     bs = cfg.algo.batch_size
     if seeds == 1:
-        agent, weighting, replay, rng = _lane(cfg, 0, precision, compile_)
+        agent, weighting, replay, rng = _lane(cfg, 0, precision, compile_, device_replay)
 
         def step():
             idx = weighting.sample(replay, bs, rng, 1000)
-            batch = replay.get(idx, CPU)
+            batch = replay.get(idx, DEVICE)
             w = weighting.weights(idx, batch, agent)
             weighting.observe(idx, batch, agent.update(batch, w), agent)
         return step, 1
 
-    lanes = [_lane(cfg, s, precision, compile_) for s in range(seeds)]
+    lanes = [_lane(cfg, s, precision, compile_, device_replay) for s in range(seeds)]
     agent = type(lanes[0][0]).fuse([lane[0] for lane in lanes])
     ws = [lane[1] for lane in lanes]
     fuse = getattr(type(ws[0]), "fuse", None)
@@ -72,7 +77,7 @@ def build(algo: str, precision: str, compile_: bool, seeds: int):
 
     def step():
         idx = [w.sample(r, bs, g, 1000) for _, w, r, g in lanes]
-        batches = [r.get(i, CPU) for (_, _, r, _), i in zip(lanes, idx)]
+        batches = [r.get(i, DEVICE) for (_, _, r, _), i in zip(lanes, idx)]
         batch = {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
         if fused_w is not None:
             w = fused_w.weights(None, batch, agent)
@@ -85,10 +90,17 @@ def build(algo: str, precision: str, compile_: bool, seeds: int):
     return step, seeds
 
 
+def _sync() -> None:
+    if DEVICE.type == "cuda":  # kernels run asynchronously: wait for them before reading the clock
+        torch.cuda.synchronize()
+
+
 def timed(step, n: int) -> float:
+    _sync()
     t0 = time.perf_counter()
     for _ in range(n):
         step()
+    _sync()
     return (time.perf_counter() - t0) / n
 
 
@@ -100,24 +112,33 @@ def main() -> None:
     p.add_argument("--updates", type=int, default=150)
     p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     p.add_argument("--no-compile", action="store_true", help="skip the torch.compile variants")
+    p.add_argument("--device", default="cpu", help="cpu | cuda (the GPU measurement)")
     a = p.parse_args()
+    global DEVICE
+    DEVICE = torch.device(a.device)
     register()
     set_determinism(True)  # as a run with the default config
     if a.threads:
         torch.set_num_threads(a.threads)
-    variants = [("eager_fp32", "fp32", False, 1), ("eager_bf16", "bf16", False, 1)]
+    # (name, precision, compile, seeds, replay on the learner's device)
+    variants = [("eager_fp32", "fp32", False, 1, False), ("eager_bf16", "bf16", False, 1, False)]
     if not a.no_compile:
-        variants += [("compile_fp32", "fp32", True, 1), ("compile_bf16", "bf16", True, 1)]
-    variants += [(f"fused{a.seeds}_fp32", "fp32", False, a.seeds), (f"fused{a.seeds}_bf16", "bf16", False, a.seeds)]
+        variants += [("compile_fp32", "fp32", True, 1, False), ("compile_bf16", "bf16", True, 1, False)]
+    variants += [(f"fused{a.seeds}_fp32", "fp32", False, a.seeds, False),
+                 (f"fused{a.seeds}_bf16", "bf16", False, a.seeds, False)]
     if not a.no_compile:
-        variants += [(f"fused{a.seeds}_bf16_compile", "bf16", True, a.seeds)]
-    out = {"threads": torch.get_num_threads(), "repeats": a.repeats, "results": {}}
+        variants += [(f"fused{a.seeds}_bf16_compile", "bf16", True, a.seeds, False)]
+    variants += [("device_replay_fp32", "fp32", False, 1, True),
+                 (f"fused{a.seeds}_bf16_device_replay", "bf16", False, a.seeds, True)]
+    out = {"device": str(DEVICE), "threads": torch.get_num_threads(), "repeats": a.repeats, "results": {}}
     for algo in a.algos:
         steps, first_call = {}, {}
-        for name, precision, compile_, seeds in variants:
-            step, k = build(algo, precision, compile_, seeds)
+        for name, precision, compile_, seeds, device_replay in variants:
+            step, k = build(algo, precision, compile_, seeds, device_replay)
+            _sync()
             t0 = time.perf_counter()
             step()
+            _sync()
             first_call[name] = time.perf_counter() - t0  # includes torch.compile's compile time
             for _ in range(10):
                 step()
@@ -133,7 +154,7 @@ def main() -> None:
         print(algo, json.dumps(out["results"][algo]), flush=True)
     path = Path(__file__).resolve().parent / "out"
     path.mkdir(exist_ok=True)
-    (path / "update_speed.json").write_text(json.dumps(out, indent=2))
+    (path / f"update_speed_{DEVICE.type}.json").write_text(json.dumps(out, indent=2))
 
 
 if __name__ == "__main__":

@@ -17,12 +17,13 @@ from omegaconf import DictConfig, OmegaConf
 from discor_platform import rundir
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
-from discor_platform.config.validate import validate
+from discor_platform.config.validate import device_replay_unsupported, validate
 from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.evaluation.episodes import EpisodeEvaluator
 from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.replay.device import DeviceReplay
 from discor_platform.replay.frames import FrameReplay
 from discor_platform.replay.nstep import NStepAdder
 from discor_platform.replay.ring import ReplayBuffer
@@ -134,6 +135,13 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         return _train(cfg, hydra_cfg, run_dir, info, dict(hydra_cfg.runtime.choices))
 
 
+def _replay_on_device(cfg, device: torch.device) -> bool:
+    """replay_device: device, or auto on a CUDA learner when the run's replay can move there."""
+    if cfg.replay_device == "auto":
+        return device.type == "cuda" and device_replay_unsupported(cfg) is None
+    return cfg.replay_device == "device"
+
+
 def _make_replay(algo, spec, dtype):
     action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
     action_dtype = np.int64 if spec.action_type == "discrete" else np.float32
@@ -188,6 +196,8 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, thr
         replay, source = ExactTable(mdp), ExactSource()
     else:
         replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
+        if _replay_on_device(cfg, device):
+            replay = DeviceReplay(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
         source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
                               cfg.trainer.warmup_steps)
     weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)

@@ -168,12 +168,15 @@ DQN_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1600"
                    "algo.eps_decay_steps=500", "seed=3"]
 
 
-@pytest.mark.parametrize("args", [ARGS + ["algo=per_sac"], DQN_ARGS], ids=["per_sac", "discor_dqn_nstep"])
+@pytest.mark.parametrize("args", [ARGS + ["algo=per_sac"], DQN_ARGS, ARGS + ["algo=per_sac", "replay_device=device"]],
+                         ids=["per_sac", "discor_dqn_nstep", "per_sac_device_replay"])
 def test_weighting_state_resumes_exactly(tmp_path, args):
     """Priorities and beta (PER); error models, their targets and optimiser, temperatures (DisCor);
-    n-step queues and fractional update schedules."""
+    n-step queues and fractional update schedules; replay and priorities on the device with
+    the device's generator."""
     ref, run = _reference_and_killed(tmp_path, args, max_delay=1.5)
     state, ref_state = _final(run)[1], _final(ref)[1]
     assert ref_state["weighting"], "the weighting has state to restore"
+    assert ("device_generator" in ref_state["replay"]) == ("replay_device=device" in args)
     for key in ("agent", "weighting", "replay"):
         _assert_same_tree(state[key], ref_state[key], key)

@@ -58,7 +58,7 @@ class SAC:
         # One flat buffer per network: one fused Adam kernel per step, not one per tensor.
         self.actor_opt = FlatOptimizer(self.actor, lr=cfg.actor_lr)
         self.critic_opt = FlatOptimizer(self.critic, lr=cfg.critic_lr)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.alpha_lr) if cfg.learn_alpha else None
+        self.alpha_opt = _temperature_optimizer(self.log_alpha, cfg) if cfg.learn_alpha else None
         self.compiled = compile_
         self._bind_forwards(compile_)
 
@@ -80,7 +80,7 @@ class SAC:
         for name in ("actor", "critic", "critic_target"):
             F.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
         self.log_alpha = F.stack_params([a.log_alpha for a in agents], bool(self.cfg.learn_alpha))
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=self.cfg.alpha_lr) if self.cfg.learn_alpha else None
+        self.alpha_opt = _temperature_optimizer(self.log_alpha, self.cfg) if self.cfg.learn_alpha else None
         self._bind_forwards(self.compiled)  # this agent's networks, not the first seed's
         return self
 
@@ -243,6 +243,13 @@ class SAC:
         self.critic_opt.load_state_dict(state["critic_opt"])
         if self.alpha_opt is not None:
             self.alpha_opt.load_state_dict(state["alpha_opt"])
+
+
+def _temperature_optimizer(log_alpha: torch.Tensor, cfg) -> torch.optim.Adam:
+    """Adam on the temperature(s). The fused kernel keeps its step count on the device;
+    the per-tensor one reads it back to the host every step (a GPU sync per update)."""
+    fused = log_alpha.device.type in ("cpu", "cuda")
+    return torch.optim.Adam([log_alpha], lr=cfg.alpha_lr, fused=fused or None)
 
 
 def _fused_critic(critics) -> StateActionEnsemble:

@@ -255,10 +255,13 @@ class RunConfig:
     # fused networks of run_seeds.py; each seed writes its own single-run directory.
     seeds: Any = 0
     device: str = "cpu"               # cpu | cuda | auto
+    # where replay is sampled: auto (on a CUDA learner: its device; else the host) | host |
+    # device (the learner's device: replay/device.py; ring buffers with uniform, PER, DisCor)
+    replay_device: str = "auto"
     # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
     precision: str = "fp32"
     # torch.compile the SAC update's forward passes (off by default: ~10-30 s to compile,
-    # needs a C++ compiler on CPU; see benchmarks/compile_speed.py for when it pays)
+    # needs a C++ compiler on CPU; benchmarks/update_speed.py measures when it pays)
     compile: bool = False
     # torch intra-op threads; 0 = torch's default. Parallel local sweeps must share cores.
     threads: int = 0

@@ -7,6 +7,8 @@ import difflib
 from omegaconf import DictConfig, OmegaConf
 
 PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
+REPLAY_DEVICES = ("auto", "host", "device")  # replay/device.py
+DEVICE_REPLAY_WEIGHTINGS = ("uniform", "per", "discor")
 
 
 class ConfigError(Exception):
@@ -61,6 +63,7 @@ def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
     _require(cfg.device in ("cpu", "cuda", "auto"), f"device={cfg.device!r} is not valid; valid choices: cpu, cuda, auto")
     require_choice("precision", cfg.precision, PRECISIONS, "a precision")
+    require_choice("replay_device", cfg.replay_device, REPLAY_DEVICES, "a replay device")
     _require(cfg.precision == "fp32" or a.name != "fqi",
              f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
     _require(not cfg.compile or a.name == "sac", f"compile=true is for the SAC agents; algo={a.name} runs eager")
@@ -179,9 +182,28 @@ def check_compatible(cfg: DictConfig) -> None:
         _require(torch.cuda.is_available(), "device=cuda but no CUDA device is visible; valid choices here: cpu, auto")
     check_sources(cfg)
     check_seeds(cfg)
+    check_replay_device(cfg)
     from discor_platform.envs import check_env_config
 
     check_env_config(env)
+
+
+def device_replay_unsupported(cfg: DictConfig) -> str | None:
+    """Why this run's replay cannot live on the learner's device (None: it can)."""
+    if cfg.trainer.source == "exact":
+        return "exact mode (trainer=exact) has no replay buffer"
+    if cfg.env.suite == "atari":
+        return f"env={cfg.env.name} stores stacked frames once each (replay/frames.py), which stay on the host"
+    if cfg.algo.weighting.name not in DEVICE_REPLAY_WEIGHTINGS:
+        return (f"algo.weighting={cfg.algo.weighting.name} samples on the host; on the device: "
+                f"{', '.join(DEVICE_REPLAY_WEIGHTINGS)}")
+    return None
+
+
+def check_replay_device(cfg: DictConfig) -> None:
+    if cfg.replay_device == "device":
+        why = device_replay_unsupported(cfg)
+        _require(why is None, f"replay_device=device: {why}; valid choices here: auto, host")
 
 
 FUSED_WEIGHTINGS = ("uniform", "per", "discor")

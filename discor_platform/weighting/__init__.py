@@ -32,8 +32,13 @@ def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact
 
         return Uniform()
     if cfg.name == "per":
+        from discor_platform.replay.device import DeviceReplay
         from discor_platform.weighting.per import PER
 
+        if isinstance(replay, DeviceReplay):  # priorities beside the transitions
+            from discor_platform.weighting.per_device import DevicePER
+
+            return DevicePER(cfg, replay.capacity, total_steps, replay.device)
         return PER(cfg, replay.capacity, total_steps)
     if cfg.name == "discor":
         from discor_platform.weighting.discor import DisCor

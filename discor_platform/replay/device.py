@@ -1,0 +1,84 @@
+"""A ring replay buffer mirrored on the learner's device (``replay_device``): transitions are
+copied to the device once, when they are added (one copy per env step), and every learning
+step then draws its indices and gathers its batch on the device, so an update needs nothing
+from the host. On a GPU that keeps the kernel queue full; the host never waits for it.
+
+The host ``ReplayBuffer`` stays the one that is checkpointed (a checkpoint is the same with
+or without the mirror, and loads into either). Uniform draws come from this buffer's own
+torch generator on the device, not the trainer's numpy generator; its state is part of the
+replay's checkpoint, so a resumed run draws the same indices."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+
+from discor_platform.replay.ring import ReplayBuffer
+
+
+class DeviceReplay:
+    def __init__(self, host: ReplayBuffer, device: torch.device, seed: int):
+        self.host, self.device = host, torch.device(device)
+        self.data = {k: torch.zeros(getattr(host, k).shape, dtype=torch.from_numpy(getattr(host, k)[:0]).dtype,
+                                    device=self.device) for k in host.FIELDS}
+        self.generator = torch.Generator(self.device).manual_seed(int(seed))
+
+    def __getattr__(self, name):  # size, capacity, can_sample, n_tasks, ...: the host's
+        return getattr(self.host, name)
+
+    def __len__(self) -> int:
+        return len(self.host)
+
+    def add(self, obs, action, reward, next_obs, terminated, discount) -> np.ndarray:
+        idx = self.host.add(obs, action, reward, next_obs, terminated, discount)
+        self._mirror(idx)
+        return idx
+
+    def _mirror(self, idx: np.ndarray) -> None:
+        rows = torch.as_tensor(idx, device=self.device)
+        for k, v in self.data.items():  # the host's rows, already in the stored dtypes
+            v[rows] = torch.as_tensor(getattr(self.host, k)[idx], device=self.device)
+
+    def _randint(self, high, n: int) -> torch.Tensor:
+        """n integers uniform in [0, high) (high: an int, or a tensor of n bounds)."""
+        u = torch.rand(n, generator=self.generator, device=self.device, dtype=torch.float64)
+        return (u * high).long()  # float64: exact enough for any buffer size (< 2^52)
+
+    def sample_uniform(self, rng, n: int) -> torch.Tensor:
+        """n indices (a device tensor) uniform over the stored transitions; with
+        ``task_balanced``, n // T from each task's ring and the remainder from tasks drawn
+        without replacement (ReplayBuffer.sample_uniform's rule). ``rng`` (the trainer's
+        host generator) is not used: the draws come from this buffer's device generator."""
+        h = self.host
+        if h.n_tasks == 1:
+            return torch.randint(0, h.size, (n,), generator=self.generator, device=self.device)
+        # The ring sizes are host numbers: no device-to-host copy to read them.
+        filled = np.flatnonzero(h.seg_size)
+        sizes = torch.as_tensor(h.seg_size[filled], device=self.device)
+        first = torch.as_tensor(filled * h.segment, device=self.device)
+        if h.task_balanced:
+            F = len(filled)
+            counts = torch.full((F,), n // F, device=self.device, dtype=torch.long)
+            extra = torch.randperm(F, generator=self.generator, device=self.device)[: n % F]
+            counts[extra] += 1
+            task = torch.repeat_interleave(torch.arange(F, device=self.device), counts, output_size=n)
+            return first[task] + self._randint(sizes[task], n)
+        cum = torch.cumsum(sizes, 0)
+        j = self._randint(int(h.seg_size.sum()), n)
+        task = torch.searchsorted(cum, j, right=True)
+        return first[task] + j - (cum[task] - sizes[task])
+
+    def get(self, idx, device: torch.device = None) -> Dict[str, torch.Tensor]:
+        idx = torch.as_tensor(idx, device=self.device)
+        return {k: v.index_select(0, idx) for k, v in self.data.items()}
+
+    def state_dict(self) -> dict:
+        return dict(self.host.state_dict(), device_generator=self.generator.get_state())
+
+    def load_state_dict(self, state: dict) -> None:
+        self.host.load_state_dict(state)
+        filled = self.host._filled()
+        self._mirror(filled)
+        if "device_generator" in state:  # absent in a checkpoint of a run without the mirror
+            self.generator.set_state(state["device_generator"])

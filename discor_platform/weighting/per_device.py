@@ -1,0 +1,77 @@
+"""Prioritized replay with its priorities on the learner's device, for a ``DeviceReplay``:
+the same distribution as ``PER`` (weighting/per.py) with nothing copied to the host per
+learning step. Instead of a sum tree, a draw takes the prefix sums of the priorities
+(one cumsum, O(N) but a single kernel on a GPU) and finds each stratified mass by binary
+search: leaf i with prefix(<i) <= mass < prefix(<=i), as SumTree.find. The checkpoint
+format is PER's, so either class reads the other's state."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+
+from discor_platform.weighting.per import PER
+
+
+class DevicePER(PER):
+    def __init__(self, cfg, capacity: int, total_steps: int, device: torch.device):
+        super().__init__(cfg, capacity, total_steps)
+        self.tree = None  # the priorities below replace the host sum tree
+        self.device = torch.device(device)
+        self.priority = torch.zeros(capacity, dtype=torch.float64, device=self.device)
+        self.max_priority = torch.ones((), dtype=torch.float64, device=self.device)
+
+    def on_add(self, idx: np.ndarray) -> None:
+        # idx is the host's (ReplayBuffer.add): the bookkeeping of N stays on the host.
+        self.priority[torch.as_tensor(idx, device=self.device)] = self.max_priority
+        self.size = max(self.size, int(np.max(idx)) + 1)
+        self.n += int((~self.stored[idx]).sum())
+        self.stored[idx] = True
+
+    def sample(self, replay, batch_size: int, rng, step: int) -> torch.Tensor:
+        """Stratified: one draw from each of batch_size equal slices of the total mass; the
+        uniforms come from the replay's device generator (``rng`` is the host's, unused)."""
+        self.beta = self.beta_at(step)
+        prefix = torch.cumsum(self.priority[: self.size], 0)
+        u = torch.rand(batch_size, generator=replay.generator, device=self.device, dtype=torch.float64)
+        mass = prefix[-1] * (torch.arange(batch_size, device=self.device) + u) / batch_size
+        # As with the tree, rounding can push a top draw past the last leaf: it takes that leaf.
+        return torch.searchsorted(prefix, mass, right=True).clamp_max(self.size - 1)
+
+    def importance_weights(self, idx: torch.Tensor) -> torch.Tensor:
+        prob = self.priority[idx] / self.priority[: self.size].sum()
+        w = (self.n * prob) ** (-self.beta)
+        return w / w.max()
+
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        w = self.importance_weights(idx)
+        return (w / len(w)).float()  # PER.weights: the agents' sum_b w_b delta_b^2 is PER's mean
+
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        td = info["td_error"].abs()
+        td = td.max(0).values if self.reduce == "max" else td.mean(0)
+        priority = (td.double() + self.eps) ** self.alpha
+        # An index drawn twice gets the priority of its last occurrence (the tree's "last write
+        # wins"): every copy writes that same value, so the order of the writes cannot matter.
+        same = idx[:, None] == idx[None, :]
+        last = (same * torch.arange(len(idx), device=self.device)).amax(1)
+        self.priority[idx] = priority[last]
+        self.max_priority = torch.maximum(self.max_priority, priority.max())
+        return {"per_beta": torch.tensor(self.beta), "per_priority_mean": priority.mean(),
+                "per_priority_max": self.max_priority.clone()}
+
+    def state_dict(self) -> dict:
+        return {"leaves": self.priority[: self.size].cpu(), "max_priority": float(self.max_priority),
+                "beta": self.beta, "stored": torch.from_numpy(self.stored[: self.size].copy())}
+
+    def load_state_dict(self, state: dict) -> None:
+        leaves = state["leaves"]
+        self.priority.zero_()
+        self.priority[: len(leaves)] = leaves.to(self.device)
+        self.size = len(leaves)
+        self.stored[:] = False
+        self.stored[: self.size] = state["stored"].numpy() if "stored" in state else True
+        self.n = int(self.stored.sum())
+        self.max_priority = torch.tensor(float(state["max_priority"]), dtype=torch.float64, device=self.device)
+        self.beta = float(state["beta"])
