@@ -173,12 +173,13 @@ def _compose(tmp_path, overrides):
     return cfg
 
 
-@pytest.mark.parametrize("algo", ["sac", "per_sac", "discor_sac"])
+@pytest.mark.parametrize("algo", ["sac", "per_sac", "discor_sac", "dqn", "per_dqn", "discor_dqn"])
 def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatch, algo):
     """Every way a tensor's value reaches the host raises during the learning steps."""
     from discor_platform.run import build_lane
 
-    cfg = _compose(tmp_path, [f"algo={algo}", "env=pendulum", "replay_device=device"])
+    env = "cartpole" if "dqn" in algo else "pendulum"
+    cfg = _compose(tmp_path, [f"algo={algo}", f"env={env}", "replay_device=device", "trainer.updates_per_step=1"])
     lane = build_lane(cfg, tmp_path, RunInfo(tmp_path / "run.json"), {}, 1)
     t = lane.trainer
     assert isinstance(t.replay, DeviceReplay)

@@ -25,6 +25,8 @@ class DeviceReplay:
         self.generator = torch.Generator(self.device).manual_seed(int(seed))
 
     def __getattr__(self, name):  # size, capacity, can_sample, n_tasks, ...: the host's
+        if name == "host":  # not set yet (copy, unpickling): no recursion
+            raise AttributeError(name)
         return getattr(self.host, name)
 
     def __len__(self) -> int:

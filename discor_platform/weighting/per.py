@@ -17,12 +17,15 @@ class PER:
         self.anneal = bool(cfg.anneal_beta)
         self.anneal_steps = int(cfg.beta_anneal_steps or total_steps)
         self.reduce = cfg.critic_reduce
-        self.tree = SumTree(capacity)
-        self.max_priority = 1.0
+        self._init_priorities(capacity)
         self.beta = self.beta0
         self.size = 0  # leaves [0, size) may hold transitions (per-task rings leave gaps)
         self.stored = np.zeros(capacity, bool)
         self.n = 0     # transitions stored: the N of the importance weights
+
+    def _init_priorities(self, capacity: int) -> None:
+        self.tree = SumTree(capacity)
+        self.max_priority = 1.0
 
     def beta_at(self, step: int) -> float:
         if not self.anneal:

@@ -16,9 +16,10 @@ from discor_platform.weighting.per import PER
 
 class DevicePER(PER):
     def __init__(self, cfg, capacity: int, total_steps: int, device: torch.device):
-        super().__init__(cfg, capacity, total_steps)
-        self.tree = None  # the priorities below replace the host sum tree
         self.device = torch.device(device)
+        super().__init__(cfg, capacity, total_steps)
+
+    def _init_priorities(self, capacity: int) -> None:  # in place of the host sum tree
         self.priority = torch.zeros(capacity, dtype=torch.float64, device=self.device)
         self.max_priority = torch.ones((), dtype=torch.float64, device=self.device)
 
