@@ -61,11 +61,17 @@ def identity(cfg) -> dict:
     return flat
 
 
+# Keys added to the configuration after runs were made with it: a saved config without one
+# ran as this value does, so it may resume under it.
+ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto"}
+
+
 def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
     saved_path = run_dir / ".hydra" / "config.yaml"
     if not saved_path.exists():
         raise ConfigError(f"{run_dir} has a run.json but no .hydra/config.yaml; it is damaged, refusing to resume")
     saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
+    saved = {**ADDED_LATER, **saved}
     diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
             for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]
     if diff:

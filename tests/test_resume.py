@@ -13,6 +13,7 @@ import pytest
 import torch
 
 from conftest import TINY, cli, run_dirs
+from discor_platform import rundir
 from discor_platform.checkpoint import Checkpointer
 
 ARGS = TINY + ["trainer.total_steps=1200", "trainer.eval_every=300", "trainer.checkpoint_every=100",
@@ -128,6 +129,26 @@ def test_finished_run_is_a_noop_and_other_configs_are_refused(reference, tmp_pat
     after = {p: p.stat().st_mtime_ns for p in reference.rglob("*") if p.is_file()}
     assert before == {p: t for p, t in after.items() if p in before}
     assert all(p.suffix == ".log" for p in set(after) - set(before))
+
+
+def test_a_run_saved_before_newer_config_keys_still_resumes(reference, tmp_path):
+    """A run directory written before precision / compile / replay_device existed is the
+    same configuration as today's defaults, not a different one."""
+    import shutil
+
+    import yaml
+
+    old = tmp_path / "old_run"
+    shutil.copytree(reference, old)
+    saved = yaml.safe_load((old / ".hydra" / "config.yaml").read_text())
+    for key in rundir.ADDED_LATER:
+        assert key in saved
+        del saved[key]
+    (old / ".hydra" / "config.yaml").write_text(yaml.safe_dump(saved))
+    out = cli(ARGS + [f"hydra.run.dir={old}"], tmp_path).stdout
+    assert "already finished, nothing to do" in out
+    proc = cli(ARGS + ["precision=bf16", f"hydra.run.dir={old}"], tmp_path, check=False)
+    assert proc.returncode == 2 and "(precision: 'fp32' -> 'bf16')" in proc.stderr
 
 
 def _reference_and_killed(tmp_path, args, max_delay):
