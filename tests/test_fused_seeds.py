@@ -207,7 +207,7 @@ def test_seeds_at_different_steps_are_refused_and_nothing_is_written(tmp_path):
 
 
 @pytest.mark.parametrize("override, message", [
-    (["algo=dqn", "env=cartpole", "seeds=2"], "algo=dqn runs one seed per process"),
+    (["algo=fqi", "env=grid16randomobs", "trainer=exact", "seeds=2"], "algo=fqi runs one seed per process"),
     (["seeds=[1,1]"], "repeats a seed"),
     (["seeds=-1"], "seeds must be >= 0"),
     (["seeds=two"], "give a count"),

@@ -12,6 +12,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from discor_platform.agents import fused as F_
 from discor_platform.agents.flat import FlatOptimizer, flatten_, hard_update_
 from discor_platform.agents.networks import ActionIndexed, PerActionNet
 from discor_platform.agents.precision import compute
@@ -19,20 +20,21 @@ from discor_platform.agents.precision import compute
 
 def dqn_target(reward, terminated, discount, next_q_target, temperature: float = 0.0, next_q_online=None):
     """y = r + gamma^k (1 - d) V(s'): V = max_a Qbar (or Qbar at argmax_a Q for double DQN,
-    or the soft value T logsumexp(Qbar / T) for temperature T > 0)."""
+    or the soft value T logsumexp(Qbar / T) for temperature T > 0). Q values [..., B, A]."""
     if temperature > 0:
-        value = temperature * torch.logsumexp(next_q_target / temperature, dim=1)
+        value = temperature * torch.logsumexp(next_q_target / temperature, dim=-1)
     elif next_q_online is not None:
-        value = next_q_target.gather(1, next_q_online.argmax(1, keepdim=True)).squeeze(1)
+        value = next_q_target.gather(-1, next_q_online.argmax(-1, keepdim=True)).squeeze(-1)
     else:
-        value = next_q_target.max(1).values
+        value = next_q_target.max(-1).values
     return reward + discount * (1.0 - terminated) * value
 
 
 def weighted_td_loss(q, target, weights, huber: bool):
-    """sum_b w_b l(Q(s_b, a_b) - y_b), l = Huber (delta 1) or the squared error."""
+    """sum_b w_b l(Q(s_b, a_b) - y_b), l = Huber (delta 1) or the squared error (one per seed
+    for inputs [K, B])."""
     per_sample = F.smooth_l1_loss(q, target, reduction="none", beta=1.0) if huber else (q - target) ** 2
-    return (weights * per_sample).sum()
+    return (weights * per_sample).sum(-1)
 
 
 class DQN:
@@ -49,14 +51,19 @@ class DQN:
         self.warmup_steps = int(warmup_steps)
         self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
         self.q_target = flatten_(copy.deepcopy(self.q).requires_grad_(False))
-        # One flat buffer: one optimiser kernel per step, not one per tensor.
-        if cfg.optimizer == "rmsprop":
-            self.opt = FlatOptimizer(self.q, torch.optim.RMSprop, lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
-                                     centered=True)
-        else:
-            self.opt = FlatOptimizer(self.q, lr=cfg.lr, eps=cfg.adam_eps)
+        self.opt = self._optimizer(self.q)
         self.updates = 0
         self._copied = False
+
+    def _optimizer(self, module: nn.Module, n_seeds: int = 0) -> FlatOptimizer:
+        """One flat buffer: one optimiser kernel per step, not one per tensor (over K seeds'
+        stacked networks when n_seeds > 0)."""
+        cfg = self.cfg
+        opt, kwargs = (F_.FusedFlatOptimizer, {"n_seeds": n_seeds}) if n_seeds else (FlatOptimizer, {})
+        if cfg.optimizer == "rmsprop":
+            return opt(module, optimizer=torch.optim.RMSprop, lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
+                       centered=True, **kwargs)
+        return opt(module, lr=cfg.lr, eps=cfg.adam_eps, **kwargs)
 
     def epsilon(self, step: int) -> float:
         """1 during the warm-up, then linear to eps_end over eps_decay_steps (Dopamine)."""
@@ -98,7 +105,7 @@ class DQN:
     @torch.no_grad()
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
         with self.compute():
-            return self.q_target(next_obs).argmax(1)
+            return self.q_target(next_obs).argmax(-1)
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
         if self._copied:  # the error target is copied together with the Q target
@@ -111,18 +118,53 @@ class DQN:
                 next_online = self.q(next_obs) if self.cfg.double else None
                 target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
                                     self.cfg.soft_temperature, next_online)
-            q = self.q(obs).gather(1, action.view(-1, 1)).squeeze(1)
-        loss = weighted_td_loss(q, target, weights.reshape(-1), self.cfg.huber)
+            q = self.q(obs).gather(-1, action.unsqueeze(-1)).squeeze(-1)  # [B] ([K, B] with seeds)
+        loss = weighted_td_loss(q, target, weights.reshape(q.shape), self.cfg.huber)
         self.opt.zero_grad()
-        loss.backward()
+        loss.sum().backward()  # the seeds share no parameters: each learns its own loss
         self.opt.step()
         self.updates += 1
         self._copied = self.updates % self.cfg.target_update_period == 0
         if self._copied:
             hard_update_(self.q_target, self.q)
         td = (q - target).detach()
-        return {"q_loss": loss.detach(), "q_mean": q.detach().mean(), "target_mean": target.mean(),
-                "abs_td_mean": td.abs().mean(), "td_error": td[None], "q": q.detach()[None], "target": target}
+        # [n_critics = 1, B] per-sample outputs ([K, 1, B] with seeds); scalars (or one per seed)
+        return {"q_loss": loss.detach(), "q_mean": q.detach().mean(-1), "target_mean": target.mean(-1),
+                "abs_td_mean": td.abs().mean(-1), "td_error": td.unsqueeze(-2), "q": q.detach().unsqueeze(-2),
+                "target": target}
+
+    n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
+
+    @classmethod
+    def fuse(cls, agents):
+        """One agent that trains the single-seed ``agents`` together (agents/fused.py)."""
+        K, first = len(agents), agents[0]
+        self = copy.copy(first)
+        self.n_seeds, self.seed_agents = K, list(agents)
+        self.q = F_.StackedPerActionNet([a.q for a in agents])
+        self.q_target = flatten_(F_.StackedPerActionNet([a.q_target for a in agents]).requires_grad_(False))
+        self.opt = self._optimizer(self.q, K)
+        for name in ("q", "q_target"):
+            F_.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
+        return self
+
+    def fuse_error_models(self, models) -> nn.Module:
+        """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
+        return ActionIndexed(F_.StackedPerActionNet([m.net for m in models]))
+
+    def seed_state_dict(self, k: int) -> dict:
+        """Seed k's state in a single run's format (its networks are views of the stacks)."""
+        single = self.seed_agents[k]
+        return {"q": single.q.state_dict(), "q_target": single.q_target.state_dict(),
+                "opt": self.opt.seed_state_dict(k), "updates": self.updates}
+
+    def load_seed_state_dict(self, k: int, state: dict) -> None:
+        single = self.seed_agents[k]
+        single.q.load_state_dict(state["q"])
+        single.q_target.load_state_dict(state["q_target"])
+        self.opt.load_seed_state_dict(k, state["opt"])
+        self.updates = int(state["updates"])  # the seeds update in step: the same count
+        self._copied = False
 
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(), "opt": self.opt.state_dict(),

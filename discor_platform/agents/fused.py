@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from discor_platform.agents.flat import COUNTERS, FlatOptimizer, as_flat_state
-from discor_platform.agents.networks import EnsembleMLP
+from discor_platform.agents.networks import EnsembleMLP, NatureCNN, PerActionNet
 
 
 def _linear_dims(net: nn.Module):
@@ -37,6 +37,43 @@ def stack_members(nets: Sequence[nn.Module]) -> EnsembleMLP:
         for p, singles in zip(stacked.parameters(), zip(*(net.parameters() for net in nets))):
             p.copy_(torch.stack(singles).reshape(p.shape))
     return stacked
+
+
+class StackedNatureCNN(nn.Module):
+    """K Nature-CNN torsos as one: each convolution grouped by seed (group k holds seed k's
+    filters), so the K torsos are one convolution per layer. [K, B, C, H, W] -> [K, B, F]."""
+
+    def __init__(self, torsos: Sequence[NatureCNN]):
+        super().__init__()
+        K = len(torsos)
+        layers = []
+        for convs in zip(*([m for m in t.net if isinstance(m, nn.Conv2d)] for t in torsos)):
+            c = convs[0]
+            g = nn.Conv2d(K * c.in_channels, K * c.out_channels, c.kernel_size, c.stride, groups=K).to(c.weight.device)
+            with torch.no_grad():
+                g.weight.copy_(torch.cat([m.weight for m in convs]))
+                g.bias.copy_(torch.cat([m.bias for m in convs]))
+            layers += [g, nn.ReLU()]
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        K, B = obs.shape[:2]
+        x = obs.transpose(0, 1).reshape(B, -1, *obs.shape[3:]).float() / 255.0  # seed-major channels
+        return self.net(x).view(B, K, -1).transpose(0, 1)  # each seed's features in NatureCNN's order
+
+
+class StackedPerActionNet(nn.Module):
+    """K PerActionNets (MLP or Nature CNN torso, MLP head): [K, B, *obs_shape] -> [K, B, A]."""
+
+    def __init__(self, nets: Sequence[PerActionNet]):
+        super().__init__()
+        if isinstance(nets[0].torso, NatureCNN):
+            self.torso = StackedNatureCNN([n.torso for n in nets])
+        self.head = stack_members([n.head for n in nets])
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        torso = self._modules.get("torso")
+        return self.head(torso(obs) if torso is not None else obs.flatten(2))
 
 
 def bind_seed_views(singles: Sequence[nn.Module], stacked: nn.Module) -> None:

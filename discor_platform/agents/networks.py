@@ -127,4 +127,5 @@ class ActionIndexed(nn.Module):
         self.net = net
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        return self.net(obs).gather(1, action.long().view(-1, 1)).view(1, -1)
+        q = self.net(obs)  # [B, A] ([K, B, A] for K seeds stacked)
+        return q.gather(-1, action.long().unsqueeze(-1)).squeeze(-1).unsqueeze(-2)  # [1, B] ([K, 1, B])

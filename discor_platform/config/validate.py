@@ -223,8 +223,8 @@ def check_seeds(cfg: DictConfig) -> None:
         _require(ok, f"seeds={list(seeds)}: a list of seeds needs integers, at least one")
         _require(len(set(seeds)) == len(seeds), f"seeds={list(seeds)} repeats a seed")
     algo = cfg.algo
-    _require(algo.name == "sac",
-             f"seeds= trains several seeds in one process for the SAC agents (algo=sac, per_sac, discor_sac); "
+    _require(algo.name in ("sac", "dqn"),
+             f"seeds= trains several seeds in one process for the SAC and DQN agents; "
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
     _require(algo.weighting.name in FUSED_WEIGHTINGS,
              f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")

@@ -1,0 +1,143 @@
+"""Seeds trained together for the DQN agents: K single-seed DQNs (MLP or Nature-CNN Q
+networks; uniform or DisCor) fused into one make, update by update, the updates the K agents
+make on their own on the same batches; a seed's state is a single run's; and a fused run of
+two seeds resumes exactly after a SIGKILL."""
+import random
+import time
+
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from conftest import TINY, cli, run_dirs
+from discor_platform.agents.dqn import DQN
+from discor_platform.config.schema import DisCorConfig, DQNConfig
+from discor_platform.envs import EnvSpec
+from discor_platform.weighting.discor import DisCor
+from test_resume import _assert_same_tree, _final, _start, _train_rows, _wait_for_checkpoint
+
+CPU = torch.device("cpu")
+SPECS = {"mlp": EnvSpec((5,), "discrete", 3, None, None, ["t"], False, 100),
+         "cnn": EnvSpec((4, 84, 84), "discrete", 3, None, None, ["t"], False, 100)}
+
+
+def _agents(K, spec, optimizer):
+    cfg = OmegaConf.structured(DQNConfig(hidden_sizes=[16, 16], optimizer=optimizer, target_update_period=2,
+                                         double=True))
+    agents = []
+    for k in range(K):
+        torch.manual_seed(100 + k)  # as a single run seeds itself before building the agent
+        agents.append(DQN(cfg, spec, CPU))
+    return agents
+
+
+def _batch(rng, spec, B=16):
+    shape = (B, *spec.obs_shape)
+    if len(spec.obs_shape) == 3:
+        obs, next_obs = (torch.tensor(rng.integers(0, 256, shape), dtype=torch.uint8) for _ in range(2))
+    else:
+        obs, next_obs = (torch.tensor(rng.normal(size=shape), dtype=torch.float32) for _ in range(2))
+    return {"obs": obs, "action": torch.tensor(rng.integers(0, 3, B)), "reward": torch.tensor(rng.normal(size=B)).float(),
+            "next_obs": next_obs, "terminated": torch.tensor(rng.random(B) < 0.2).float(),
+            "discount": torch.full((B,), 0.99)}
+
+
+def _stack(batches):
+    return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
+
+
+def _params(*modules):
+    return torch.cat([p.detach().reshape(-1) for m in modules for p in m.parameters()])
+
+
+@pytest.mark.parametrize("net,optimizer,weighting", [("mlp", "rmsprop", "uniform"), ("mlp", "adam", "discor"),
+                                                     ("cnn", "adam", "uniform"), ("cnn", "rmsprop", "discor")])
+def test_fused_dqn_updates_equal_the_single_seed_updates(net, optimizer, weighting):
+    K, B, steps, spec = 3, 16, 5, SPECS[net]  # 5 updates: the targets are copied at 2 and 4
+    singles, reference = _agents(K, spec, optimizer), _agents(K, spec, optimizer)
+    if weighting == "discor":
+        dcfg = OmegaConf.structured(DisCorConfig(uniform_warmup_updates=1))
+
+        def make_discor(agents):
+            out = []
+            for k, a in enumerate(agents):
+                torch.manual_seed(200 + k)
+                out.append(DisCor(dcfg, a, CPU))
+            return out
+        ref_discor, singles_discor = make_discor(reference), make_discor(singles)
+    fused = DQN.fuse(singles)
+    if weighting == "discor":
+        fused_discor = DisCor.fuse(singles_discor, fused)
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        batches = [_batch(rng, spec, B) for _ in range(K)]
+        for k in range(K):  # the unfused route, seed by seed
+            w = ref_discor[k].weights(None, batches[k], reference[k]) if weighting == "discor" else torch.full((B,), 1 / B)
+            info = reference[k].update(batches[k], w)
+            if weighting == "discor":
+                ref_discor[k].observe(None, batches[k], info, reference[k])
+        stacked = _stack(batches)  # the fused route, all seeds at once
+        w = fused_discor.weights(None, stacked, fused) if weighting == "discor" else torch.full((K, B), 1 / B)
+        info = fused.update(stacked, w)
+        if weighting == "discor":
+            assert fused_discor.observe(None, stacked, info, fused)["discor_tau1"].shape == (K,)
+        assert info["q_loss"].shape == (K,) and info["td_error"].shape == (K, 1, B)
+    for k in range(K):
+        got, want = _params(singles[k].q, singles[k].q_target), _params(reference[k].q, reference[k].q_target)
+        np.testing.assert_allclose(got.numpy(), want.numpy(), rtol=1e-4, atol=1e-5)
+        assert not torch.equal(_params(singles[k].q), _params(singles[(k + 1) % K].q))
+        if weighting == "discor":
+            np.testing.assert_allclose(_params(singles_discor[k].error_model).numpy(),
+                                       _params(ref_discor[k].error_model).numpy(), rtol=1e-4, atol=1e-5)
+            np.testing.assert_allclose(fused_discor.tau[k].numpy(), ref_discor[k].tau.numpy(), rtol=1e-4)
+
+
+def test_a_fused_dqn_seed_state_is_a_single_runs():
+    spec = SPECS["mlp"]
+    singles = _agents(2, spec, "rmsprop")
+    fused = DQN.fuse(singles)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        fused.update(_stack([_batch(rng, spec) for _ in range(2)]), torch.full((2, 16), 1 / 16))
+    state = fused.seed_state_dict(1)
+    lone = _agents(1, spec, "rmsprop")[0]
+    lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint
+    assert lone.updates == 3
+    np.testing.assert_allclose(_params(lone.q, lone.q_target).numpy(), _params(singles[1].q, singles[1].q_target).numpy())
+    fused.load_seed_state_dict(0, state)  # and a fused run reads it into another seed's slot
+    np.testing.assert_allclose(_params(singles[0].q).numpy(), _params(singles[1].q).numpy())
+    avg = [fused.opt.seed_state_dict(k)["state"][0]["square_avg"] for k in (0, 1)]
+    np.testing.assert_allclose(avg[0].numpy(), avg[1].numpy())
+    assert avg[0].abs().sum() > 0
+
+
+DQN_SEEDS_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1200", "trainer.eval_every=400",
+                         "trainer.checkpoint_every=100", "trainer.warmup_steps=100", "trainer.updates_per_step=0.5",
+                         "trainer.eval_episodes=2", "algo.target_update_period=50", "algo.n_step=3",
+                         "env.num_envs=2", "seeds=2", "seed=21"]
+
+
+def test_dqn_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
+    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
+    ref_cwd.mkdir(), cwd.mkdir()
+    ref_proc = _start(ref_cwd, DQN_SEEDS_ARGS)
+    proc = _start(cwd, DQN_SEEDS_ARGS)
+    _wait_for_checkpoint(cwd, proc)
+    time.sleep(random.uniform(0.0, 1.5))
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
+    proc.kill()
+    proc.communicate()
+    assert cli(DQN_SEEDS_ARGS, cwd).stdout.count("resuming") == 2
+    _, err = ref_proc.communicate(timeout=600)
+    assert ref_proc.returncode == 0, err[-3000:]
+    refs, runs = run_dirs(ref_cwd), run_dirs(cwd)
+    assert [r.name for r in runs] == ["seed21", "seed22"] == [r.name for r in refs]
+    for ref, run in zip(refs, runs):
+        assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
+        assert _train_rows(run) == _train_rows(ref)
+        state, ref_state = _final(run)[1], _final(ref)[1]
+        for key in ("agent", "weighting", "replay"):
+            _assert_same_tree(state[key], ref_state[key], key)
+    a, b = (_final(r)[1]["agent"]["q"] for r in runs)
+    assert not all(torch.equal(a[k], b[k]) for k in a), "the two seeds are different runs"
