@@ -1,5 +1,5 @@
 """Learning checks with budgets and thresholds measured over 10 seeds on this 2-core CPU
-(the four runs go two at a time with one torch thread each).
+(the runs go two at a time with one torch thread each).
 
 - SAC on Pendulum, the quickstart preset (6000 env steps, 128x128): final evaluation
   returns of seeds 0-9: -169, -217, -124, -176, -207, -97, -124, -173, -122, -194
@@ -13,6 +13,7 @@
   3000-10000 (DQN oscillates on CartPole, so one evaluation is a poor summary) for seeds
   0-9: 207, 214, 166, 195, 207, 175, 181, 169, 204, 142 (10 of 10 above the threshold
   120; a random policy scores about 22, a constant one 9).
+- DQN seeds 7 and 8 trained together (seeds=2), the same budget and threshold: 173 and 169.
 """
 import csv
 from concurrent.futures import ThreadPoolExecutor
@@ -34,6 +35,7 @@ RUNS = {
     "dqn": DQN_CARTPOLE + ["seed=5"],
     # two seeds trained together (fused networks) in bf16: each must learn as a single run does
     "sac_seeds": ["experiment=quickstart", "algo=sac", "seed=6", "seeds=2", "precision=bf16"],
+    "dqn_seeds": DQN_CARTPOLE + ["seed=7", "seeds=2"],  # likewise for DQN, fp32
 }
 
 
@@ -50,12 +52,12 @@ def _eval(workdir, args):
 
 @pytest.fixture(scope="module")
 def curves(tmp_path_factory):
-    """The three runs, two at a time with one thread each (the 2 cores, no oversubscription)."""
+    """The runs, two at a time with one thread each (the 2 cores, no oversubscription)."""
     def one(name):
         return name, _eval(tmp_path_factory.mktemp(name), RUNS[name])
 
     with ThreadPoolExecutor(2) as pool:  # the longest first
-        return dict(pool.map(one, ["discor_sac", "sac_seeds", "sac", "dqn"]))
+        return dict(pool.map(one, ["discor_sac", "sac_seeds", "sac", "dqn_seeds", "dqn"]))
 
 
 def test_sac_learns_pendulum(curves):
@@ -83,3 +85,11 @@ def test_dqn_learns_cartpole(curves):
     late = [ret for step, ret in rows if step >= 3000]
     assert len(late) == 8
     assert np.mean(late) > 120.0, f"evaluation returns {[round(r) for _, r in rows]}"
+
+
+def test_dqn_seeds_trained_together_each_learn_cartpole(curves):
+    assert len(curves["dqn_seeds"]) == 2
+    for rows in curves["dqn_seeds"]:
+        late = [ret for step, ret in rows if step >= 3000]
+        assert len(late) == 8
+        assert np.mean(late) > 120.0, f"evaluation returns {[round(r) for _, r in rows]}"
