@@ -100,6 +100,7 @@ def test_a_fused_dqn_seed_state_is_a_single_runs():
     rng = np.random.default_rng(1)
     for _ in range(3):
         fused.update(_stack([_batch(rng, spec) for _ in range(2)]), torch.full((2, 16), 1 / 16))
+    assert [a.updates for a in singles] == [3, 3]  # a seed's own agent reads as its single run
     state = fused.seed_state_dict(1)
     lone = _agents(1, spec, "rmsprop")[0]
     lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint

@@ -127,6 +127,8 @@ class DQN:
         self._copied = self.updates % self.cfg.target_update_period == 0
         if self._copied:
             hard_update_(self.q_target, self.q)
+        for single in self.seed_agents:  # fused: each seed's own agent counts as its single run would
+            single.updates, single._copied = self.updates, self._copied
         td = (q - target).detach()
         # [n_critics = 1, B] per-sample outputs ([K, 1, B] with seeds); scalars (or one per seed)
         return {"q_loss": loss.detach(), "q_mean": q.detach().mean(-1), "target_mean": target.mean(-1),
@@ -134,6 +136,7 @@ class DQN:
                 "target": target}
 
     n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
+    seed_agents = ()
 
     @classmethod
     def fuse(cls, agents):

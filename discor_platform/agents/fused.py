@@ -5,7 +5,7 @@ The seeds stay what K separate runs would be. Each seed's networks are built exa
 single run builds them (same seed, same initialisation), then copied into the stacked
 tensors, and the single-seed modules are re-pointed at their slice of those tensors: a
 seed's ``state_dict`` is therefore a single run's, and a checkpoint written by a fused run
-resumes as a single run and the other way round. Adam is element-wise and each seed's loss
+resumes as a single run and the other way round. Adam and RMSprop are element-wise and each seed's loss
 depends on its own parameters only, so one step on the stack is K independent steps.
 """
 from __future__ import annotations
