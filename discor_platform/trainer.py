@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from discor_platform.weighting import weight_stats
+from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
 
 
 class RunInterrupted(Exception):
@@ -48,6 +48,7 @@ class Trainer:
         self.step = 0
         self.updates = 0
         self._metrics: Dict[str, List[torch.Tensor]] = defaultdict(list)
+        self._equal_weight_stats = {k: torch.tensor(v, device=device) for k, v in UNIFORM_WEIGHT_STATS.items()}
         self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
         self._stop_signal = None
 
@@ -89,7 +90,10 @@ class Trainer:
 
     def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor) -> None:
         """Keep an update's scalar metrics (and the weights' statistics) for the next log row."""
-        info.update(weight_stats(weights, info["td_error"]))
+        if getattr(self.weighting, "equal_weights", False):
+            info.update(self._equal_weight_stats)
+        else:
+            info.update(weight_stats(weights, info["td_error"]))
         for k, v in info.items():
             if v.dim() == 0:
                 self._metrics[k].append(v)

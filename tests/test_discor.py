@@ -196,7 +196,7 @@ def test_error_target_uses_a_fresh_action_sample_when_the_agent_resamples():
 
 
 def test_weight_statistics_by_hand():
-    from discor_platform.weighting import weight_stats
+    from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
 
     w = torch.tensor([[0.5, 0.25, 0.25, 0.0]])
     td = torch.tensor([[4.0, -2.0, 2.0, 0.0]])
@@ -208,3 +208,6 @@ def test_weight_statistics_by_hand():
     assert out["weight_td_corr"].item() == pytest.approx(1.0)
     uniform = weight_stats(torch.full((4,), 0.25), td)
     assert uniform["weight_ess"].item() == pytest.approx(1.0) and uniform["weight_td_corr"].item() == 0.0
+    # what the trainer logs for uniform replay without computing it
+    for k, v in UNIFORM_WEIGHT_STATS.items():
+        assert uniform[k].item() == pytest.approx(v), k

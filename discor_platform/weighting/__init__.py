@@ -67,3 +67,8 @@ def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, tor
     entropy = -(p * p.clamp_min(1e-30).log()).sum(1) / max(math.log(B), 1e-12)
     return {"weight_ess": ess.mean(), "weight_max": max_rel.mean(), "weight_td_corr": corr.mean(),
             "weight_entropy_normalized": entropy.mean()}
+
+
+# weight_stats of equal weights (every uniform-replay step): computed once, not per update,
+# where its ~20 small ops are ~10% of a small DQN step.
+UNIFORM_WEIGHT_STATS = {"weight_ess": 1.0, "weight_max": 1.0, "weight_td_corr": 0.0, "weight_entropy_normalized": 1.0}

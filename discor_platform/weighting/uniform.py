@@ -8,6 +8,8 @@ import torch
 
 
 class Uniform:
+    equal_weights = True  # the trainer logs weight_stats' values for equal weights, uncomputed
+
     def on_add(self, idx: np.ndarray) -> None:
         pass
 
