@@ -12,7 +12,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from discor_platform.agents import fused as F_
+from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_, hard_update_
 from discor_platform.agents.networks import ActionIndexed, PerActionNet
 from discor_platform.agents.precision import compute
@@ -59,7 +59,7 @@ class DQN:
         """One flat buffer: one optimiser kernel per step, not one per tensor (over K seeds'
         stacked networks when n_seeds > 0)."""
         cfg = self.cfg
-        opt, kwargs = (F_.FusedFlatOptimizer, {"n_seeds": n_seeds}) if n_seeds else (FlatOptimizer, {})
+        opt, kwargs = (fused.FusedFlatOptimizer, {"n_seeds": n_seeds}) if n_seeds else (FlatOptimizer, {})
         if cfg.optimizer == "rmsprop":
             return opt(module, optimizer=torch.optim.RMSprop, lr=cfg.lr, alpha=cfg.rms_decay, eps=cfg.rms_eps,
                        centered=True, **kwargs)
@@ -144,16 +144,16 @@ class DQN:
         K, first = len(agents), agents[0]
         self = copy.copy(first)
         self.n_seeds, self.seed_agents = K, list(agents)
-        self.q = F_.StackedPerActionNet([a.q for a in agents])
-        self.q_target = flatten_(F_.StackedPerActionNet([a.q_target for a in agents]).requires_grad_(False))
+        self.q = fused.StackedPerActionNet([a.q for a in agents])
+        self.q_target = flatten_(fused.StackedPerActionNet([a.q_target for a in agents]).requires_grad_(False))
         self.opt = self._optimizer(self.q, K)
         for name in ("q", "q_target"):
-            F_.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
+            fused.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
         return self
 
     def fuse_error_models(self, models) -> nn.Module:
         """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
-        return ActionIndexed(F_.StackedPerActionNet([m.net for m in models]))
+        return ActionIndexed(fused.StackedPerActionNet([m.net for m in models]))
 
     def seed_state_dict(self, k: int) -> dict:
         """Seed k's state in a single run's format (its networks are views of the stacks)."""
