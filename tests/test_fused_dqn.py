@@ -2,20 +2,17 @@
 networks; uniform or DisCor) fused into one make, update by update, the updates the K agents
 make on their own on the same batches; a seed's state is a single run's; and a fused run of
 two seeds resumes exactly after a SIGKILL."""
-import random
-import time
-
 import numpy as np
 import pytest
 import torch
 from omegaconf import OmegaConf
 
-from conftest import TINY, cli, run_dirs
+from conftest import TINY
 from discor_platform.agents.dqn import DQN
 from discor_platform.config.schema import DisCorConfig, DQNConfig
 from discor_platform.envs import EnvSpec
 from discor_platform.weighting.discor import DisCor
-from test_resume import _assert_same_tree, _final, _start, _train_rows, _wait_for_checkpoint
+from test_fused_seeds import killed_pair_resumes_exactly
 
 CPU = torch.device("cpu")
 SPECS = {"mlp": EnvSpec((5,), "discrete", 3, None, None, ["t"], False, 100),
@@ -120,25 +117,4 @@ DQN_SEEDS_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps
 
 
 def test_dqn_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
-    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
-    ref_cwd.mkdir(), cwd.mkdir()
-    ref_proc = _start(ref_cwd, DQN_SEEDS_ARGS)
-    proc = _start(cwd, DQN_SEEDS_ARGS)
-    _wait_for_checkpoint(cwd, proc)
-    time.sleep(random.uniform(0.0, 1.5))
-    assert proc.poll() is None, "the run ended before the kill: make it longer"
-    proc.kill()
-    proc.communicate()
-    assert cli(DQN_SEEDS_ARGS, cwd).stdout.count("resuming") == 2
-    _, err = ref_proc.communicate(timeout=600)
-    assert ref_proc.returncode == 0, err[-3000:]
-    refs, runs = run_dirs(ref_cwd), run_dirs(cwd)
-    assert [r.name for r in runs] == ["seed21", "seed22"] == [r.name for r in refs]
-    for ref, run in zip(refs, runs):
-        assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
-        assert _train_rows(run) == _train_rows(ref)
-        state, ref_state = _final(run)[1], _final(ref)[1]
-        for key in ("agent", "weighting", "replay"):
-            _assert_same_tree(state[key], ref_state[key], key)
-    a, b = (_final(r)[1]["agent"]["q"] for r in runs)
-    assert not all(torch.equal(a[k], b[k]) for k in a), "the two seeds are different runs"
+    killed_pair_resumes_exactly(tmp_path, DQN_SEEDS_ARGS, ["seed21", "seed22"], "q")

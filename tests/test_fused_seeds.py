@@ -147,32 +147,38 @@ SEEDS_ARGS = TINY + ["algo=discor_sac", "trainer.total_steps=900", "trainer.eval
                      "env.num_envs=2", "algo.weighting.uniform_warmup_updates=50", "seeds=2", "seed=11"]
 
 
-def test_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
-    """Two seeds together, SIGKILLed after a checkpoint and re-run, end as an uninterrupted
-    pair: every seed's logs and state, DisCor's fused error models and temperatures included."""
+def killed_pair_resumes_exactly(tmp_path, args, names, network):
+    """Run ``args`` (two seeds together) uninterrupted and SIGKILLed after a checkpoint then
+    re-run: every seed's logs and state must match; the two seeds' ``network`` must differ."""
     ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
     ref_cwd.mkdir(), cwd.mkdir()
-    ref_proc = _start(ref_cwd, SEEDS_ARGS)  # beside the killed run, one thread each
-    proc = _start(cwd, SEEDS_ARGS)
+    ref_proc = _start(ref_cwd, args)  # beside the killed run, one thread each
+    proc = _start(cwd, args)
     _wait_for_checkpoint(cwd, proc)
     time.sleep(random.uniform(0.0, 1.5))
     assert proc.poll() is None, "the run ended before the kill: make it longer"
     proc.kill()
     proc.communicate()
-    out = cli(SEEDS_ARGS, cwd).stdout
+    out = cli(args, cwd).stdout
     assert out.count("resuming") == 2, out
     _, err = ref_proc.communicate(timeout=600)
     assert ref_proc.returncode == 0, err[-3000:]
     refs, runs = run_dirs(ref_cwd), run_dirs(cwd)
-    assert [r.name for r in runs] == ["seed11", "seed12"] == [r.name for r in refs]
+    assert [r.name for r in runs] == names == [r.name for r in refs]
     for ref, run in zip(refs, runs):
         assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
         assert _train_rows(run) == _train_rows(ref)
         state, ref_state = _final(run)[1], _final(ref)[1]
         for key in ("agent", "weighting", "replay"):
             _assert_same_tree(state[key], ref_state[key], key)
-    a, b = (_final(r)[1]["agent"]["actor"] for r in runs)
+    a, b = (_final(r)[1]["agent"][network] for r in runs)
     assert not all(torch.equal(a[k], b[k]) for k in a), "the two seeds are different runs"
+
+
+def test_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
+    """Two seeds together, SIGKILLed after a checkpoint and re-run, end as an uninterrupted
+    pair: every seed's logs and state, DisCor's fused error models and temperatures included."""
+    killed_pair_resumes_exactly(tmp_path, SEEDS_ARGS, ["seed11", "seed12"], "actor")
 
 
 def test_a_seed_of_a_group_is_an_ordinary_run(tmp_path):
