@@ -13,23 +13,29 @@ from discor_platform.envs import EnvSpec
 from discor_platform.weighting.discor import DisCor
 
 SPEC = EnvSpec((5,), "continuous", 2, None, None, ["t"], False, 100)
+# Multi-task (MT10-like): the observation ends with a one-hot of the task; one temperature per task.
+SPEC_MT = EnvSpec((5 + 3,), "continuous", 2, None, None, ["a", "b", "c"], False, 100, num_tasks=3)
 CPU = torch.device("cpu")
 
 
-def _agents(K, **kw):
+def _agents(K, spec=SPEC, **kw):
     cfg = OmegaConf.structured(SACConfig(hidden_sizes=[16, 16], **kw))
     agents = []
     for k in range(K):
         torch.manual_seed(100 + k)  # as a single run seeds itself before building the agent
-        agents.append(SAC(cfg, SPEC, CPU))
+        agents.append(SAC(cfg, spec, CPU))
     return agents
 
 
-def _batch(rng, B=32):
-    return {"obs": torch.tensor(rng.normal(size=(B, 5)), dtype=torch.float32),
+def _batch(rng, B=32, tasks=1):
+    obs, next_obs = rng.normal(size=(B, 5)), rng.normal(size=(B, 5))
+    if tasks > 1:  # s and s' of one task, its one-hot at the end
+        one_hot = np.eye(tasks)[rng.integers(tasks, size=B)]
+        obs, next_obs = np.hstack([obs, one_hot]), np.hstack([next_obs, one_hot])
+    return {"obs": torch.tensor(obs, dtype=torch.float32),
             "action": torch.tensor(rng.uniform(-1, 1, (B, 2)), dtype=torch.float32),
             "reward": torch.tensor(rng.normal(size=B), dtype=torch.float32),
-            "next_obs": torch.tensor(rng.normal(size=(B, 5)), dtype=torch.float32),
+            "next_obs": torch.tensor(next_obs, dtype=torch.float32),
             "terminated": torch.tensor(rng.random(B) < 0.2, dtype=torch.float32),
             "discount": torch.full((B,), 0.99)}
 
@@ -59,10 +65,15 @@ class _Noise:
         monkeypatch.setattr(sac.torch, "randn_like", lambda t: self.queue.pop(0).reshape(t.shape))
 
 
-@pytest.mark.parametrize("weighting", ["uniform", "discor"])
-def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
+@pytest.mark.parametrize("weighting, tasks", [("uniform", 1), ("discor", 1), ("discor", 3)])
+def test_fused_updates_equal_the_single_seed_updates(weighting, tasks, monkeypatch):
     K, B, steps = 3, 32, 5
-    singles, reference = _agents(K), _agents(K)  # the same seeds: the same initialisation
+    spec = SPEC_MT if tasks > 1 else SPEC
+    singles, reference = _agents(K, spec), _agents(K, spec)  # the same seeds: the same initialisation
+    if tasks > 1:  # distinct temperatures per task, so using another task's would show in the targets
+        for a in singles + reference:
+            with torch.no_grad():
+                a.log_alpha.copy_(torch.tensor([0.05, 0.2, 1.0]).log())
     dcfg = OmegaConf.structured(DisCorConfig(uniform_warmup_updates=1))
     if weighting == "discor":
         def make_discor(agents):
@@ -78,7 +89,7 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
     noise = _Noise(monkeypatch)
     rng = np.random.default_rng(0)
     for step in range(steps):
-        batches = [_batch(rng, B) for _ in range(K)]
+        batches = [_batch(rng, B, tasks) for _ in range(K)]
         eps = _noise_per_seed(K, B, 2, step)
         eps_discor = _noise_per_seed(K, B, 2, 1000 + step)
         # the unfused route, seed by seed
@@ -111,18 +122,28 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, monkeypatch):
         assert not torch.equal(_params(singles[k]), _params(singles[(k + 1) % K]))
         if weighting == "discor":
             np.testing.assert_allclose(fused_discor.tau[k].numpy(), ref_discor[k].tau.numpy(), rtol=1e-4)
+    if tasks > 1:  # one temperature per task and seed, every one of them trained
+        assert fused.log_alpha.shape == (K, tasks)
+        start = torch.tensor([0.05, 0.2, 1.0]).log()
+        assert all((singles[k].log_alpha != start).all() for k in range(K))
 
 
-def test_a_seed_state_round_trips_in_the_single_run_format():
+@pytest.mark.parametrize("tasks", [1, 3])
+def test_a_seed_state_round_trips_in_the_single_run_format(tasks):
     K = 2
-    singles = _agents(K)
+    spec = SPEC_MT if tasks > 1 else SPEC
+    singles = _agents(K, spec)
     fused = SAC.fuse(singles)
     rng = np.random.default_rng(1)
     for _ in range(3):
-        fused.update(_stack([_batch(rng) for _ in range(K)]), torch.full((K, 32), 1 / 32))
+        fused.update(_stack([_batch(rng, 32, tasks) for _ in range(K)]), torch.full((K, 32), 1 / 32))
     state = fused.seed_state_dict(1)
-    lone = _agents(1)[0]
+    lone = _agents(1, spec)[0]
     lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint
+    # the temperatures' Adam moments: one per task, as a single run keeps them
+    alpha_moments = lone.alpha_opt.state_dict()["state"][0]["exp_avg"]
+    assert alpha_moments.shape == lone.log_alpha.shape == ((tasks,) if tasks > 1 else ())
+    np.testing.assert_allclose(alpha_moments.numpy(), fused.alpha_opt.state_dict()["state"][0]["exp_avg"][1].numpy())
     np.testing.assert_allclose(_params(lone).numpy(), _params(singles[1]).numpy())
     assert lone.critic_opt.state_dict()["state"][0]["exp_avg"].shape == lone.critic_opt.flat.shape
     # and a fused run reads it back into another seed's slot, optimiser moments included

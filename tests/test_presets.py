@@ -7,6 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 
 from conftest import cli, run_dirs
@@ -119,3 +120,24 @@ def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
     ref, run = _reference_and_killed(tmp_path, args, max_delay=2.0)
     for key in ("agent", "weighting", "replay"):
         _assert_same_tree(_final(run)[1][key], _final(ref)[1][key], key)
+
+
+def test_mt10_seeds_trained_together_are_ordinary_mt10_runs(tmp_path):
+    """seeds= on a multi-task suite: each seed writes the run a single MT10 run writes (one
+    eval row per task and their mean, per-task temperatures in a single run's shape)."""
+    _need("mt10")
+    args = ["experiment=mt10", "+debug=smoke", "algo=discor_sac", "hydra.mode=RUN"]
+    out = cli(args + ["seeds=[402,403]"], tmp_path, timeout=600).stdout
+    assert "training seeds [402, 403] together" in out
+    runs = run_dirs(tmp_path)
+    assert [r.name for r in runs] == ["seed402", "seed403"]
+    alphas = []
+    for run in runs:
+        assert len((run / "eval.csv").read_text().splitlines()) == 1 + 3 * 11  # steps 0, 200, 400
+        step, state = _final(run)
+        assert step == 400 and state["agent"]["log_alpha"].shape == (10,)
+        assert state["agent"]["alpha_opt"]["state"][0]["exp_avg"].shape == (10,)
+        alphas.append(state["agent"]["log_alpha"])
+    assert not torch.equal(*alphas), "two seeds, two runs"
+    # a single-seed command finds that seed's run
+    assert "already finished" in cli(args + ["seed=403"], tmp_path).stdout

@@ -107,13 +107,13 @@ class SAC:
         return x.flatten(1).mean(1) if self.n_seeds else x.mean()
 
     def _alpha(self, obs: torch.Tensor):
-        """(alpha per sample [B] or a scalar, log alpha per sample or the scalar); with seeds
-        [K, 1], one temperature per seed."""
-        if self.n_seeds:
-            return self.log_alpha.detach().exp()[:, None], self.log_alpha[:, None]
+        """(alpha per sample [B] or a scalar, log alpha per sample or the scalar). With seeds:
+        [K, 1], one temperature per seed, or [K, B] with per-task temperatures ([K, T])."""
         if self.n_tasks == 1:
-            return self.log_alpha.detach().exp(), self.log_alpha
-        log_alpha = self.log_alpha[obs[:, -self.n_tasks:].argmax(1)]
+            log_alpha = self.log_alpha[:, None] if self.n_seeds else self.log_alpha
+        else:
+            task = obs[..., -self.n_tasks:].argmax(-1)  # the one-hot's task: [B], or [K, B]
+            log_alpha = self.log_alpha.gather(-1, task) if self.n_seeds else self.log_alpha[task]
         return log_alpha.detach().exp(), log_alpha
 
     def q_values(self, critic: nn.Module, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:

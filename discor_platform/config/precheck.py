@@ -139,7 +139,7 @@ def print_help(config_dir: str) -> None:
             lines.append(f"  {g}: {', '.join(group_options(g))}")
         lines += [
             "",
-            "Common keys: seed, seeds (K, or a list: trained together, SAC agents), device (cpu|cuda|auto),",
+            "Common keys: seed, seeds (K, or a list: trained together, SAC and DQN agents), device (cpu|cuda|auto),",
             "  precision (fp32|bf16), threads, trainer.total_steps, trainer.warmup_steps,",
             "  trainer.eval_every, trainer.eval_episodes, trainer.checkpoint_every, trainer.updates_per_step,",
             "  algo.batch_size, algo.hidden_sizes=[256,256], env.num_envs, env.reward_noise_std, env.task.",

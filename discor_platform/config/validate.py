@@ -228,9 +228,6 @@ def check_seeds(cfg: DictConfig) -> None:
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
     _require(algo.weighting.name in FUSED_WEIGHTINGS,
              f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")
-    _require(cfg.env.suite != "metaworld_mt",
-             f"seeds= is for single-task envs; env={cfg.env.name} is multi-task (its per-task temperatures are "
-             "not fused): sweep it with -m seed=...")
 
 
 def validate(cfg: DictConfig) -> None:
