@@ -8,6 +8,7 @@ from __future__ import annotations
 import signal
 from typing import List
 
+import numpy as np
 import torch
 from tqdm import tqdm
 
@@ -21,9 +22,21 @@ class SeedView:
 
     def __init__(self, fused, k: int, single):
         self._fused, self._k, self._single = fused, k, single
+        self._planned = None  # (observations, actions) acted on for all seeds at once
 
     def __getattr__(self, name):
         return getattr(self._single, name)
+
+    def plan(self, obs, actions) -> None:
+        self._planned = (obs, actions)
+
+    def act(self, obs, deterministic: bool, step: int = 0):
+        """The actions planned for exactly these observations, else the seed's own forward
+        (evaluation: deterministic)."""
+        planned, self._planned = self._planned, None
+        if planned is not None and planned[0] is obs and not deterministic:
+            return planned[1]
+        return self._single.act(obs, deterministic, step)
 
     def state_dict(self) -> dict:
         return self._fused.seed_state_dict(self._k)
@@ -43,6 +56,17 @@ class FusedTrainer:
         self.lanes, self.agent, self.weighting = lanes, agent, weighting
         self.batch_size = lanes[0].cfg.algo.batch_size
         self.device = lanes[0].device
+
+    def _act(self) -> None:
+        """One stacked policy forward for every seed's next env step (instead of K small
+        ones); each seed's source then steps its envs with its slice."""
+        lanes = self.lanes
+        obs = [getattr(t.source, "obs_to_act", lambda step: None)(t.step) for t in lanes]
+        if any(o is None for o in obs):
+            return  # warm-up (random actions) or a source that does not act
+        actions = self.agent.act(np.stack(obs), deterministic=False, step=lanes[0].step)
+        for t, o, a in zip(lanes, obs, actions):
+            t.agent.plan(o, a)
 
     def _learn(self, prev: int) -> None:
         lanes = self.lanes
@@ -85,6 +109,7 @@ class FusedTrainer:
                         t.checkpoint()
                     raise RunInterrupted(stop, first.step, old.get(stop))
                 prev = first.step
+                self._act()
                 for t in lanes:
                     t._collect()
                 if any(t.step != first.step for t in lanes):  # the same envs and settings: cannot happen

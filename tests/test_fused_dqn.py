@@ -118,3 +118,25 @@ DQN_SEEDS_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps
 
 def test_dqn_seeds_killed_at_a_random_point_resume_exactly(tmp_path):
     killed_pair_resumes_exactly(tmp_path, DQN_SEEDS_ARGS, ["seed21", "seed22"], "q")
+
+
+@pytest.mark.parametrize("net", ["mlp", "cnn"])
+def test_fused_dqn_acting_equals_each_seeds_own_greedy_policy(net):
+    """K seeds act in one stacked forward: greedy actions are each seed's argmax_a Q(s, a),
+    and with epsilon = 1 every action is a uniform draw of the right shape."""
+    K, n, spec = 3, 4, SPECS[net]
+    singles = _agents(K, spec, "adam")
+    singles[0].cfg.eval_eps = 0.0  # the config all of them share: purely greedy evaluation
+    fused = DQN.fuse(singles)
+    rng = np.random.default_rng(5)
+    shape = (K, n, *spec.obs_shape)
+    obs = rng.integers(0, 256, shape).astype(np.uint8) if net == "cnn" else rng.normal(size=shape).astype(np.float32)
+    greedy = fused.act(obs, deterministic=True)
+    assert greedy.shape == (K, n)
+    with torch.no_grad():
+        for k in range(K):
+            q = singles[k].q(torch.as_tensor(obs[k]))
+            np.testing.assert_array_equal(greedy[k], q.argmax(1).numpy())
+            np.testing.assert_array_equal(singles[k].act(obs[k], deterministic=True), greedy[k])
+    explore = fused.act(obs, deterministic=False, step=0)  # the warm-up's epsilon: 1
+    assert explore.shape == (K, n) and set(np.unique(explore)) <= {0, 1, 2}

@@ -267,3 +267,49 @@ def test_compiled_loss_passes_equal_the_eager_ones():
     a = (b["obs"], pi[:32], logp[:32], torch.tensor(0.2))
     np.testing.assert_allclose(agent._actor_forward(*a).detach().numpy(),
                                agent._actor_forward_eager(*a).detach().numpy(), rtol=1e-5)
+
+
+# ---- acting: one stacked policy forward for all seeds ------------------------------------
+def test_fused_acting_equals_each_seeds_own_policy(monkeypatch):
+    """K seeds act in one forward on their stacked observations: the deterministic actions
+    are each seed's tanh(mean), and for given noise the stochastic ones each seed's sample."""
+    K, n = 3, 2
+    singles = _agents(K)
+    fused = SAC.fuse(singles)
+    obs = np.random.default_rng(3).normal(size=(K, n, 5)).astype(np.float32)
+    together = fused.act(obs, deterministic=True)
+    assert together.shape == (K, n, 2)
+    for k in range(K):
+        np.testing.assert_allclose(together[k], singles[k].act(obs[k], deterministic=True), rtol=1e-5, atol=1e-6)
+    noise = _Noise(monkeypatch)
+    eps = torch.randn(K, n, 2)
+    noise.queue = [eps]
+    together = fused.act(obs, deterministic=False)
+    for k in range(K):
+        noise.queue = [eps[k]]
+        alone = singles[k].act(obs[k], deterministic=False)
+        np.testing.assert_allclose(together[k], alone, rtol=1e-5, atol=1e-6)
+        mean, log_std = singles[k].actor(torch.as_tensor(obs[k]))  # by hand: tanh(mu + sigma eps)
+        np.testing.assert_allclose(alone, torch.tanh(mean + log_std.exp() * eps[k]).detach().numpy(), rtol=1e-5)
+
+
+def test_a_seed_view_returns_the_planned_actions_only_for_their_observations():
+    from discor_platform.fused_trainer import SeedView
+
+    calls = []
+
+    class Single:
+        def act(self, obs, deterministic, step=0):
+            calls.append(deterministic)
+            return "own"
+
+    view = SeedView(None, 0, Single())
+    obs, other = np.zeros((1, 5)), np.zeros((1, 5))
+    view.plan(obs, "planned")
+    assert view.act(obs, False, 7) == "planned" and calls == []
+    assert view.act(obs, False, 8) == "own"          # a plan is used once
+    view.plan(obs, "planned")
+    assert view.act(other, False, 9) == "own"        # not the observations it was planned for
+    view.plan(obs, "planned")
+    assert view.act(obs, True, 9) == "own"           # evaluation acts greedily, on its own
+    assert calls == [False, False, True]

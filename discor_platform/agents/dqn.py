@@ -72,16 +72,17 @@ class DQN:
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
+        """Actions for observations [n_envs, *obs_shape] ([K, n_envs, ...] for K fused seeds:
+        one stacked forward), in fp32 whatever ``precision`` (as SAC.act)."""
         obs = np.asarray(obs)
         obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=self.device)
-        with self.compute():
-            q = self.q(obs_t)
+        q = self.q(obs_t)
         temperature = self.cfg.soft_temperature
         if temperature > 0 and not deterministic:
             return torch.distributions.Categorical(logits=q / temperature).sample().cpu().numpy()
-        greedy = q.argmax(1)
+        greedy = q.argmax(-1)
         eps = self.cfg.eval_eps if deterministic else self.epsilon(step)
-        explore = torch.rand(len(greedy), device=self.device) < eps
+        explore = torch.rand(greedy.shape, device=self.device) < eps
         random = torch.randint(0, self.n_actions, greedy.shape, device=self.device)
         return torch.where(explore, random, greedy).cpu().numpy()
 

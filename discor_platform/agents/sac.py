@@ -139,10 +139,15 @@ class SAC:
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
-        obs_t = torch.as_tensor(obs, dtype=torch.float32, device=self.device).flatten(1)
-        with self.compute():
-            action = torch.tanh(self.actor(obs_t)[0]) if deterministic else self.actor.sample(obs_t)[0]
-        return action.cpu().numpy()
+        """Actions for observations [n_envs, *obs_shape] ([K, n_envs, ...] for K fused seeds:
+        one stacked forward). In fp32 whatever ``precision``: for a few rows, casting the
+        weights to bf16 costs more than the matmuls, and bf16 is for the learning step."""
+        obs_t = self._flat_obs(torch.as_tensor(obs, dtype=torch.float32, device=self.device))
+        mean, log_std = self.actor(obs_t)
+        if deterministic:
+            return torch.tanh(mean).cpu().numpy()
+        # a ~ pi(.|s) as in TanhGaussianActor.sample (the same draw), without its log-density
+        return torch.tanh(mean + log_std.exp() * torch.randn_like(mean)).cpu().numpy()
 
     def _policy_forward_eager(self, obs):
         with self.compute():

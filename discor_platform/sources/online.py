@@ -41,6 +41,11 @@ class OnlineSource:
         self.obs = np.zeros((n, *space.shape), obs_dtype(space))
         self._begin_episodes(np.ones(n, bool))
 
+    def obs_to_act(self, step: int):
+        """The observations ``collect`` at ``step`` will ask the agent to act on (None: the
+        warm-up's random actions), for several seeds to act in one forward (fused_trainer.py)."""
+        return None if step < self.warmup_steps else self.obs
+
     def collect(self, agent, step: int):
         """One step of every env; returns (env steps, finished transitions to store,
         finished episodes as (return, clean return, success))."""
