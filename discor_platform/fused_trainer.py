@@ -13,6 +13,7 @@ import torch
 from tqdm import tqdm
 
 from discor_platform.trainer import RunInterrupted, Trainer
+from discor_platform.weighting import weight_stats
 
 
 class SeedView:
@@ -84,11 +85,13 @@ class FusedTrainer:
             info = self.agent.update(batch, weights)
             if self.weighting is not None:
                 info.update(self.weighting.observe(None, batch, info, self.agent))
+            if not getattr(lanes[0].weighting, "equal_weights", False):
+                info.update(weight_stats(weights, info["td_error"]))  # every seed's in one pass
             for k, t in enumerate(lanes):
                 info_k = _seed(info, k)
                 if self.weighting is None:
                     info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
-                t.record_update(info_k, weights[k])
+                t.record_update(info_k, None)
 
     def run(self, resumed: bool) -> None:
         lanes, first = self.lanes, self.lanes[0]

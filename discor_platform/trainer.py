@@ -88,11 +88,12 @@ class Trainer:
             info.update(self.weighting.observe(idx, batch, info, self.agent))
             self.record_update(info, weights)
 
-    def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor) -> None:
-        """Keep an update's scalar metrics (and the weights' statistics) for the next log row."""
+    def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor | None) -> None:
+        """Keep an update's scalar metrics (and the weights' statistics) for the next log row;
+        ``weights`` None: the statistics are in ``info`` already (fused_trainer.py)."""
         if getattr(self.weighting, "equal_weights", False):
             info.update(self._equal_weight_stats)
-        else:
+        elif weights is not None:
             info.update(weight_stats(weights, info["td_error"]))
         for k, v in info.items():
             if v.dim() == 0:

@@ -211,3 +211,21 @@ def test_weight_statistics_by_hand():
     # what the trainer logs for uniform replay without computing it
     for k, v in UNIFORM_WEIGHT_STATS.items():
         assert uniform[k].item() == pytest.approx(v), k
+
+
+@pytest.mark.parametrize("weights_shape", [(3, 2, 8), (3, 8)], ids=["per_critic", "shared"])
+def test_weight_statistics_over_a_seed_axis_are_each_seeds_own(weights_shape):
+    """Fused seeds log the statistics of all seeds in one call: seed k's entry is the
+    statistic of seed k's weights and TD errors alone (checked by hand above)."""
+    from discor_platform.weighting import weight_stats
+
+    g = torch.Generator().manual_seed(0)
+    w = torch.rand(weights_shape, generator=g)
+    w = w / w.sum(-1, keepdim=True)
+    td = torch.randn(3, 2, 8, generator=g)
+    together = weight_stats(w, td)
+    for k in range(3):
+        alone = weight_stats(w[k], td[k])
+        for name, v in together.items():
+            assert v.shape == (3,)
+            assert v[k].item() == pytest.approx(alone[name].item(), rel=1e-6), name

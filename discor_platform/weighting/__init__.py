@@ -53,20 +53,22 @@ def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, tor
     largest weight relative to uniform (max w / mean w); the correlation across the batch
     between the weights and |TD error| (0 when the weights are constant); and the entropy
     of the normalised weights divided by log B (1 = uniform). Averaged over critics;
-    td_error: [n_critics, B]."""
-    w = weights if weights.dim() == 2 else weights[None]
-    B = w.shape[1]
-    ess = w.sum(1) ** 2 / (w.pow(2).sum(1) * B)
-    max_rel = w.max(1).values / w.mean(1)
-    wc = w - w.mean(1, keepdim=True)
+    td_error: [n_critics, B], weights [B] or [n_critics, B]. With K seeds trained together a
+    leading seed axis on both ([K, n_critics, B], [K, B] or [K, n_critics, B]) gives each
+    statistic per seed ([K]) in one pass."""
+    w = weights if weights.dim() == td_error.dim() else weights.unsqueeze(-2)
+    B = w.shape[-1]
+    ess = w.sum(-1) ** 2 / (w.pow(2).sum(-1) * B)
+    max_rel = w.max(-1).values / w.mean(-1)
+    wc = w - w.mean(-1, keepdim=True)
     td = td_error.abs()
-    tc = td - td.mean(1, keepdim=True)
-    denom = (wc.norm(dim=1) * tc.norm(dim=1)).clamp_min(1e-12)
-    corr = (wc * tc).sum(1) / denom
-    p = w / w.sum(1, keepdim=True)
-    entropy = -(p * p.clamp_min(1e-30).log()).sum(1) / max(math.log(B), 1e-12)
-    return {"weight_ess": ess.mean(), "weight_max": max_rel.mean(), "weight_td_corr": corr.mean(),
-            "weight_entropy_normalized": entropy.mean()}
+    tc = td - td.mean(-1, keepdim=True)
+    denom = (wc.norm(dim=-1) * tc.norm(dim=-1)).clamp_min(1e-12)
+    corr = (wc * tc).sum(-1) / denom
+    p = w / w.sum(-1, keepdim=True)
+    entropy = -(p * p.clamp_min(1e-30).log()).sum(-1) / max(math.log(B), 1e-12)
+    return {"weight_ess": ess.mean(-1), "weight_max": max_rel.mean(-1), "weight_td_corr": corr.mean(-1),
+            "weight_entropy_normalized": entropy.mean(-1)}
 
 
 # weight_stats of equal weights (every uniform-replay step): computed once, not per update,
