@@ -24,6 +24,7 @@ from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.evaluation.episodes import EpisodeEvaluator
 from discor_platform.evaluation.tabular import TabularEvaluator
 from discor_platform.replay.device import DeviceReplay
+from discor_platform.replay.device_frames import DeviceFrameReplay
 from discor_platform.replay.frames import FrameReplay
 from discor_platform.replay.nstep import NStepAdder
 from discor_platform.replay.ring import ReplayBuffer
@@ -135,10 +136,12 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         return _train(cfg, hydra_cfg, run_dir, info, dict(hydra_cfg.runtime.choices))
 
 
-def _replay_on_device(cfg, device: torch.device) -> bool:
-    """replay_device: device, or auto on a CUDA learner when the run's replay can move there."""
+def _replay_on_device(cfg, device: torch.device, replay) -> bool:
+    """replay_device: device, or auto on a CUDA learner when the run's replay can move there.
+    auto leaves Atari's frame replay on the host: its device copy takes as much GPU memory as
+    the frames (~7 GB per 1M transitions), so that is asked for with replay_device=device."""
     if cfg.replay_device == "auto":
-        return device.type == "cuda" and device_replay_unsupported(cfg) is None
+        return device.type == "cuda" and device_replay_unsupported(cfg) is None and not isinstance(replay, FrameReplay)
     return cfg.replay_device == "device"
 
 
@@ -196,8 +199,9 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, thr
         replay, source = ExactTable(mdp), ExactSource()
     else:
         replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
-        if _replay_on_device(cfg, device):
-            replay = DeviceReplay(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
+        if _replay_on_device(cfg, device, replay):
+            mirror = DeviceFrameReplay if isinstance(replay, FrameReplay) else DeviceReplay
+            replay = mirror(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
         source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
                               cfg.trainer.warmup_steps)
     weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)

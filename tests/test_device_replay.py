@@ -173,16 +173,19 @@ def _compose(tmp_path, overrides):
     return cfg
 
 
-@pytest.mark.parametrize("algo", ["sac", "per_sac", "discor_sac", "dqn", "per_dqn", "discor_dqn"])
-def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatch, algo):
+@pytest.mark.parametrize("algo, env", [("sac", "pendulum"), ("per_sac", "pendulum"), ("discor_sac", "pendulum"),
+                                       ("dqn", "cartpole"), ("per_dqn", "cartpole"), ("discor_dqn", "cartpole"),
+                                       ("per_dqn", "pong"), ("discor_dqn", "pong")])
+def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatch, algo, env):
     """Every way a tensor's value reaches the host raises during the learning steps."""
     from discor_platform.run import build_lane
 
-    env = "cartpole" if "dqn" in algo else "pendulum"
+    if env == "pong":
+        pytest.importorskip("ale_py", reason="the atari extra is not installed")
     cfg = _compose(tmp_path, [f"algo={algo}", f"env={env}", "replay_device=device", "trainer.updates_per_step=1"])
     lane = build_lane(cfg, tmp_path, RunInfo(tmp_path / "run.json"), {}, 1)
     t = lane.trainer
-    assert isinstance(t.replay, DeviceReplay)
+    assert isinstance(t.replay, DeviceFrameReplay if env == "pong" else DeviceReplay)
     t.source.start()
     while t.step <= cfg.trainer.warmup_steps + 5:
         t._collect()
@@ -200,7 +203,73 @@ def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatc
 
 
 def test_device_replay_is_refused_where_the_replay_stays_on_the_host(tmp_path):
-    with pytest.raises(ConfigError, match="replay_device=device.*stacked frames.*valid choices here: auto, host"):
-        _compose(tmp_path, ["env=pong", "algo=dqn", "replay_device=device"])
+    with pytest.raises(ConfigError, match="replay_device=device: exact mode.*valid choices here: auto, host"):
+        _compose(tmp_path, ["algo=fqi", "env=grid16randomobs", "trainer=exact", "replay_device=device"])
     with pytest.raises(ConfigError, match="replay_device.*valid choices: auto, host, device"):
         _compose(tmp_path, ["replay_device=gpu"])
+
+
+# ---- Atari: the frame-deduplicated replay on the device ---------------------------------
+from test_replay_frames import K as FK, H as FH, _streams  # noqa: E402
+
+from discor_platform.replay.device_frames import DeviceFrameReplay  # noqa: E402
+from discor_platform.replay.frames import FrameReplay  # noqa: E402
+from discor_platform.replay.nstep import NStepAdder  # noqa: E402
+
+
+def _frame_pair(capacity=60, frame_slack=0.5, n_step=3, n_envs=2, steps=200, max_len=25, seed=0):
+    """A host FrameReplay and a mirrored one fed the same n-step transitions of random
+    Atari-like frame streams (zero-padded resets, several envs), with the ring wrapping."""
+    host = FrameReplay(capacity, (FK, FH, FH), (), np.int64, frame_slack)
+    dev = DeviceFrameReplay(FrameReplay(capacity, (FK, FH, FH), (), np.int64, frame_slack), CPU, seed=1)
+    rng, adder = np.random.default_rng(seed), NStepAdder(n_step, 0.9, n_envs)
+    for i, obs, a, r, nxt, term, trunc in _streams(rng, n_envs, steps, max_len):
+        out = adder.push(i, obs, a, r, nxt, term, trunc)
+        if out is not None:
+            assert (dev.add(*out) == host.add(*out)).all()
+        if term or trunc:
+            adder.reset(i)
+    return host, dev
+
+
+def test_device_frame_stacks_equal_the_host_stacks():
+    host, dev = _frame_pair()
+    assert host.next_frame > host.n_frames  # the frame ring has wrapped
+    idx = np.arange(host.size)
+    a, b = host.get(idx, CPU), dev.get(torch.as_tensor(idx))
+    assert list(a) == list(b)
+    for key in a:
+        assert a[key].dtype == b[key].dtype and torch.equal(a[key], b[key]), key
+    assert (a["obs"] == 0).any()  # zero padding frames included
+    drawn = dev.sample_uniform(None, 4000)
+    assert drawn.min() >= 0 and drawn.max() < host.size
+    dev.check()  # nothing stale
+
+
+def test_device_frame_replay_flags_an_overwritten_frame_at_its_checkpoint():
+    # Episodes of 1-2 steps with no slack: frames are overwritten while still referenced.
+    host, dev = _frame_pair(capacity=40, frame_slack=0.0, n_step=1, n_envs=1, steps=400, max_len=2)
+    idx = np.arange(host.size)
+    with pytest.raises(RuntimeError, match="overwritten while still referenced"):
+        host.get(idx, CPU)
+    dev.get(torch.as_tensor(idx))  # no host read per update: the flag waits for the checkpoint
+    with pytest.raises(RuntimeError, match="overwritten while still referenced"):
+        dev.state_dict()
+
+
+def test_frame_replay_checkpoints_load_across_host_and_device():
+    host, dev = _frame_pair(seed=3)
+    dev.sample_uniform(None, 7)
+    state = dev.state_dict()
+    again = DeviceFrameReplay(FrameReplay(60, (FK, FH, FH), (), np.int64, 0.5), CPU, seed=99)
+    again.load_state_dict(state)
+    assert torch.equal(again.sample_uniform(None, 32), dev.sample_uniform(None, 32))  # the generator resumed
+    idx = torch.arange(host.size)
+    for key, v in again.get(idx).items():
+        assert torch.equal(v, host.get(idx.numpy(), CPU)[key]), key
+    plain = FrameReplay(60, (FK, FH, FH), (), np.int64, 0.5)
+    plain.load_state_dict(state)  # a host buffer reads the device run's checkpoint
+    from_host = DeviceFrameReplay(FrameReplay(60, (FK, FH, FH), (), np.int64, 0.5), CPU, seed=5)
+    from_host.load_state_dict(host.state_dict())  # and the device one a host run's
+    for key, v in from_host.get(idx).items():
+        assert torch.equal(v, plain.get(idx.numpy(), CPU)[key]), key

@@ -112,14 +112,17 @@ def test_mt10_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
     assert list(run.glob("metaworld_MT10_seed402_tasks.pkl"))
 
 
-def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
+@pytest.mark.parametrize("replay", ["host", "device"])
+def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path, replay):
+    """Also with the frame replay mirrored on the learner's device (replay/device_frames.py)."""
     _need("atari")
     args = ["experiment=atari", "+debug=smoke", "env=pong", "algo=discor_dqn", "seed=402", "hydra.mode=RUN",
             "trainer.total_steps=700", "trainer.checkpoint_every=150", "trainer.eval_every=350",
-            "env.max_episode_steps=200"]
+            "env.max_episode_steps=200", f"replay_device={replay}"]
     ref, run = _reference_and_killed(tmp_path, args, max_delay=2.0)
     for key in ("agent", "weighting", "replay"):
         _assert_same_tree(_final(run)[1][key], _final(ref)[1][key], key)
+    assert ("device_generator" in _final(run)[1]["replay"]) == (replay == "device")
 
 
 def test_mt10_seeds_trained_together_are_ordinary_mt10_runs(tmp_path):

@@ -255,8 +255,9 @@ class RunConfig:
     # fused networks of run_seeds.py; each seed writes its own single-run directory.
     seeds: Any = 0
     device: str = "cpu"               # cpu | cuda | auto
-    # where replay is sampled: auto (on a CUDA learner: its device; else the host) | host |
-    # device (the learner's device: replay/device.py; ring buffers with uniform, PER, DisCor)
+    # where replay is sampled: auto (on a CUDA learner: its device, Atari's frames excepted;
+    # else the host) | host | device (the learner's device: replay/device.py, Atari's frame
+    # replay replay/device_frames.py; with uniform, PER, DisCor)
     replay_device: str = "auto"
     # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
     precision: str = "fp32"

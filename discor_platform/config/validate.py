@@ -192,8 +192,6 @@ def device_replay_unsupported(cfg: DictConfig) -> str | None:
     """Why this run's replay cannot live on the learner's device (None: it can)."""
     if cfg.trainer.source == "exact":
         return "exact mode (trainer=exact) has no replay buffer"
-    if cfg.env.suite == "atari":
-        return f"env={cfg.env.name} stores stacked frames once each (replay/frames.py), which stay on the host"
     if cfg.algo.weighting.name not in DEVICE_REPLAY_WEIGHTINGS:
         return (f"algo.weighting={cfg.algo.weighting.name} samples on the host; on the device: "
                 f"{', '.join(DEVICE_REPLAY_WEIGHTINGS)}")

@@ -1,0 +1,82 @@
+"""Atari's frame replay (replay/frames.py) mirrored on the learner's device: each distinct
+frame is copied to the device once, when it is first stored, with the transitions' frame
+ids; a learning step then draws its indices, looks up the frame slots and assembles the
+[B, K, 84, 84] stacks on the device. The host FrameReplay still deduplicates frames (its
+content index) and is the one checkpointed, so checkpoints are the same with or without
+the mirror and load into either.
+
+The host buffer refuses a stack whose frame slot was overwritten while still referenced.
+Checking that on the device per update would read a flag back to the host (a GPU sync);
+instead the check accumulates in a device flag and is read when the replay is checkpointed,
+which raises the same error (the run stops at its next checkpoint, not its next update)."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+
+from discor_platform.replay.device import DeviceReplay
+from discor_platform.replay.frames import _ZERO, FrameReplay
+
+_TRANSITION_FIELDS = ("obs_ids", "next_ids", "action", "reward", "terminated", "discount")
+
+
+def _zeros_like(array: np.ndarray, device: torch.device) -> torch.Tensor:
+    return torch.zeros(array.shape, dtype=torch.from_numpy(array[:0]).dtype, device=device)
+
+
+class DeviceFrameReplay(DeviceReplay):
+    def __init__(self, host: FrameReplay, device: torch.device, seed: int):
+        self.host, self.device = host, torch.device(device)
+        self.frames = _zeros_like(host.frames, self.device)
+        self.owner = torch.as_tensor(host.owner, device=self.device).clone()  # the zero frame's slot included
+        self.data = {k: _zeros_like(getattr(host, k), self.device) for k in _TRANSITION_FIELDS}
+        self.generator = torch.Generator(self.device).manual_seed(int(seed))
+        self.mirrored_frames = 0  # frames with ids below this are on the device
+        self.stale = torch.zeros((), dtype=torch.bool, device=self.device)
+
+    def _mirror(self, idx: np.ndarray) -> None:
+        h = self.host
+        first = max(self.mirrored_frames, h.next_frame - h.n_frames)  # older ids: slots since rewritten
+        if h.next_frame > first:
+            slots = np.arange(first, h.next_frame) % h.n_frames
+            at = torch.as_tensor(slots, device=self.device)
+            self.frames[at] = torch.as_tensor(h.frames[slots], device=self.device)
+            self.owner[at] = torch.as_tensor(h.owner[slots], device=self.device)
+        self.mirrored_frames = h.next_frame
+        rows = torch.as_tensor(idx, device=self.device)
+        for k, v in self.data.items():
+            v[rows] = torch.as_tensor(getattr(h, k)[idx], device=self.device)
+
+    def sample_uniform(self, rng, n: int) -> torch.Tensor:
+        """n indices uniform over the stored transitions, from this buffer's device generator."""
+        return torch.randint(0, self.host.size, (n,), generator=self.generator, device=self.device)
+
+    def _stacks(self, ids: torch.Tensor) -> torch.Tensor:
+        n = self.host.n_frames
+        slots = torch.where(ids == _ZERO, n, ids % n)
+        self.stale |= (self.owner[slots] != ids).any()
+        return self.frames[slots]  # [B, K, H, W]
+
+    def get(self, idx, device: torch.device = None) -> Dict[str, torch.Tensor]:
+        idx = torch.as_tensor(idx, device=self.device)
+        rows = {k: v.index_select(0, idx) for k, v in self.data.items()}
+        obs, next_obs = self._stacks(rows.pop("obs_ids")), self._stacks(rows.pop("next_ids"))
+        return {"obs": obs, "next_obs": next_obs, **rows}  # FrameReplay.get's keys, in its order
+
+    def check(self) -> None:
+        if bool(self.stale):
+            raise RuntimeError("replay frame ring overwritten while still referenced (episodes much shorter than "
+                               "1 / algo.frame_slack steps); raise algo.frame_slack")
+
+    def state_dict(self) -> dict:
+        self.check()
+        return super().state_dict()
+
+    def load_state_dict(self, state: dict) -> None:
+        self.host.load_state_dict(state)
+        self.mirrored_frames = 0
+        self._mirror(np.arange(self.host.size))
+        if "device_generator" in state:  # absent in a checkpoint of a run without the mirror
+            self.generator.set_state(state["device_generator"])
