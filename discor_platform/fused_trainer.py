@@ -1,7 +1,8 @@
 """K seeds of one configuration in one process: each seed is a full single run (its own
 environments, replay, training distribution, evaluator, logs, checkpoints and RNG streams;
-a ``Trainer`` each), and only the gradient update is shared: one call of the fused agent
-(agents/fused.py) on the K batches stacked. Collection, logging, evaluation and
+a ``Trainer`` each), and only the network passes are shared: one call of the fused agent
+(agents/fused.py) on the K batches stacked per update, and one policy forward on the K
+seeds' observations per env step. Env steps, replay writes, logging, evaluation and
 checkpoints are the single-seed Trainer's own code, run per seed."""
 from __future__ import annotations
 
