@@ -144,3 +144,15 @@ def test_mt10_seeds_trained_together_are_ordinary_mt10_runs(tmp_path):
     assert not torch.equal(*alphas), "two seeds, two runs"
     # a single-seed command finds that seed's run
     assert "already finished" in cli(args + ["seed=403"], tmp_path).stdout
+
+
+def test_mt10_seeds_together_killed_at_a_random_point_resume_exactly(tmp_path):
+    """A two-seed MT10 group (per-task temperatures stacked [2, 10]) SIGKILLed after a
+    checkpoint resumes as the uninterrupted group: every seed's logs, agent, DisCor state
+    and per-task replay rings."""
+    _need("mt10")
+    from test_fused_seeds import killed_pair_resumes_exactly
+
+    args = ["experiment=mt10", "+debug=smoke", "algo=discor_sac", "seeds=[402,403]", "hydra.mode=RUN",
+            "trainer.total_steps=1500", "trainer.checkpoint_every=300", "trainer.eval_every=500"]
+    killed_pair_resumes_exactly(tmp_path, args, ["seed402", "seed403"], "actor")
