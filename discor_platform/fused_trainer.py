@@ -56,7 +56,7 @@ class FusedTrainer:
         """``weighting``: a fused training distribution (DisCor), else each seed's own
         (uniform, PER: sampling and priorities are per seed and cheap) is used."""
         self.lanes, self.agent, self.weighting = lanes, agent, weighting
-        self.batch_size = lanes[0].cfg.algo.batch_size
+        self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
 
     def _act(self) -> None:
@@ -106,7 +106,7 @@ class FusedTrainer:
         for t in lanes:
             t.start_clock()
         try:
-            while first.step < first.t.total_steps:
+            while first.step < first.total_steps:
                 stop = first._stop_signal
                 if stop is not None:
                     for t in lanes:

@@ -39,6 +39,13 @@ class Trainer:
     def __init__(self, cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log,
                  rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
         self.cfg, self.t = cfg, cfg.trainer
+        # What the loop reads every env step or update, as plain numbers (an OmegaConf read
+        # is ~8 us, a nested one ~17 us: ~10 per step were ~4% of a small DQN step).
+        t = cfg.trainer
+        self.batch_size, self.total_steps = int(cfg.algo.batch_size), int(t.total_steps)
+        self.warmup_steps, self.updates_per_step = int(t.warmup_steps), float(t.updates_per_step)
+        self.log_every, self.eval_every = int(t.log_every), int(t.eval_every)
+        self.checkpoint_every = int(t.checkpoint_every)
         self.agent, self.weighting, self.replay = agent, weighting, replay
         self.source, self.evaluator = source, evaluator
         self.checkpointer, self.eval_log, self.train_log = checkpointer, eval_log, train_log
@@ -70,16 +77,16 @@ class Trainer:
         """Updates owed for env steps (prev, step] after the warm-up: a function of the step
         alone, so fractional rates (DQN: one update per 4 steps) survive resume."""
         def owed(step: int) -> int:  # updates owed for env steps 1..step
-            return int(max(0, step - self.t.warmup_steps + 1) * self.t.updates_per_step)
+            return int(max(0, step - self.warmup_steps + 1) * self.updates_per_step)
 
         return owed(self.step) - owed(prev)
 
     def _learn(self, prev: int) -> None:
         n = self._updates_due(prev)
-        if not self.replay.can_sample(self.cfg.algo.batch_size):
+        if not self.replay.can_sample(self.batch_size):
             return
         for _ in range(n):
-            idx = self.weighting.sample(self.replay, self.cfg.algo.batch_size, self.rng, self.step)
+            idx = self.weighting.sample(self.replay, self.batch_size, self.rng, self.step)
             batch = self.replay.get(idx, self.device)
             weights = self.weighting.weights(idx, batch, self.agent)
             info = self.agent.update(batch, weights)
@@ -183,7 +190,7 @@ class Trainer:
 
     def after_learning(self, prev: int, bar=None) -> None:
         """Log, evaluate and checkpoint when due after env steps (prev, step]."""
-        if _due(prev, self.step, self.t.log_every):
+        if _due(prev, self.step, self.log_every):
             now = time.perf_counter()
             t0, s0, u0 = self._clock
             self._log_train(now - t0, self.step - s0, self.updates - u0)
@@ -191,9 +198,9 @@ class Trainer:
                 bar.set_postfix(updates=self.updates, updates_per_s=f"{(self.updates - u0) / (now - t0 + 1e-9):.0f}",
                                 last_eval=f"{self.last_eval_return:.1f}", refresh=False)
             self.start_clock()
-        if _due(prev, self.step, self.t.eval_every) or self.step >= self.t.total_steps:
+        if _due(prev, self.step, self.eval_every) or self.step >= self.total_steps:
             self.evaluate()
-        if _due(prev, self.step, self.t.checkpoint_every) or self.step >= self.t.total_steps:
+        if _due(prev, self.step, self.checkpoint_every) or self.step >= self.total_steps:
             self.checkpoint()
 
     def run(self, resumed: bool) -> None:
@@ -205,7 +212,7 @@ class Trainer:
                    disable=not self.t.progress_bar, mininterval=1.0)
         self.start_clock()
         try:
-            while self.step < self.t.total_steps:
+            while self.step < self.total_steps:
                 if self._stop_signal is not None:
                     self.checkpoint()
                     raise RunInterrupted(self._stop_signal, self.step, old.get(self._stop_signal))

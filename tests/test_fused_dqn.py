@@ -19,9 +19,9 @@ SPECS = {"mlp": EnvSpec((5,), "discrete", 3, None, None, ["t"], False, 100),
          "cnn": EnvSpec((4, 84, 84), "discrete", 3, None, None, ["t"], False, 100)}
 
 
-def _agents(K, spec, optimizer):
+def _agents(K, spec, optimizer, **kw):
     cfg = OmegaConf.structured(DQNConfig(hidden_sizes=[16, 16], optimizer=optimizer, target_update_period=2,
-                                         double=True))
+                                         double=True, **kw))
     agents = []
     for k in range(K):
         torch.manual_seed(100 + k)  # as a single run seeds itself before building the agent
@@ -125,8 +125,7 @@ def test_fused_dqn_acting_equals_each_seeds_own_greedy_policy(net):
     """K seeds act in one stacked forward: greedy actions are each seed's argmax_a Q(s, a),
     and with epsilon = 1 every action is a uniform draw of the right shape."""
     K, n, spec = 3, 4, SPECS[net]
-    singles = _agents(K, spec, "adam")
-    singles[0].cfg.eval_eps = 0.0  # the config all of them share: purely greedy evaluation
+    singles = _agents(K, spec, "adam", eval_eps=0.0)  # purely greedy evaluation
     fused = DQN.fuse(singles)
     rng = np.random.default_rng(5)
     shape = (K, n, *spec.obs_shape)

@@ -47,6 +47,12 @@ class DQN:
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
         self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
         self.temperature = float(cfg.soft_temperature)
+        # Hyper-parameters read every env step or update, as plain numbers: an OmegaConf
+        # attribute read costs ~8 us, ~10 of them ~4% of a small DQN step.
+        self.eps_start, self.eps_end = float(cfg.eps_start), float(cfg.eps_end)
+        self.eps_decay_steps = int(cfg.eps_decay_steps)
+        self.eval_eps, self.double, self.huber = float(cfg.eval_eps), bool(cfg.double), bool(cfg.huber)
+        self.target_update_period = int(cfg.target_update_period)
         self.n_actions = spec.action_dim
         self.warmup_steps = int(warmup_steps)
         self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
@@ -67,8 +73,8 @@ class DQN:
 
     def epsilon(self, step: int) -> float:
         """1 during the warm-up, then linear to eps_end over eps_decay_steps (Dopamine)."""
-        frac = min(1.0, max(0.0, (step - self.warmup_steps) / max(1, self.cfg.eps_decay_steps)))
-        return self.cfg.eps_start + frac * (self.cfg.eps_end - self.cfg.eps_start)
+        frac = min(1.0, max(0.0, (step - self.warmup_steps) / max(1, self.eps_decay_steps)))
+        return self.eps_start + frac * (self.eps_end - self.eps_start)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
@@ -77,11 +83,11 @@ class DQN:
         obs = np.asarray(obs)
         obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=self.device)
         q = self.q(obs_t)
-        temperature = self.cfg.soft_temperature
+        temperature = self.temperature
         if temperature > 0 and not deterministic:
             return torch.distributions.Categorical(logits=q / temperature).sample().cpu().numpy()
         greedy = q.argmax(-1)
-        eps = self.cfg.eval_eps if deterministic else self.epsilon(step)
+        eps = self.eval_eps if deterministic else self.epsilon(step)
         explore = torch.rand(greedy.shape, device=self.device) < eps
         random = torch.randint(0, self.n_actions, greedy.shape, device=self.device)
         return torch.where(explore, random, greedy).cpu().numpy()
@@ -95,7 +101,7 @@ class DQN:
     @property
     def target_version(self) -> int:
         """Changes exactly when the target network is copied: Qbar is Q_k of sampled FQI."""
-        return self.updates // self.cfg.target_update_period
+        return self.updates // self.target_update_period
 
     # ---- what DisCor asks of an agent ----
     def make_error_model(self) -> nn.Module:
@@ -116,16 +122,16 @@ class DQN:
         obs, action, next_obs = batch["obs"], batch["action"].long(), batch["next_obs"]
         with self.compute():
             with torch.no_grad():
-                next_online = self.q(next_obs) if self.cfg.double else None
+                next_online = self.q(next_obs) if self.double else None
                 target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
-                                    self.cfg.soft_temperature, next_online)
+                                    self.temperature, next_online)
             q = self.q(obs).gather(-1, action.unsqueeze(-1)).squeeze(-1)  # [B] ([K, B] with seeds)
-        loss = weighted_td_loss(q, target, weights.reshape(q.shape), self.cfg.huber)
+        loss = weighted_td_loss(q, target, weights.reshape(q.shape), self.huber)
         self.opt.zero_grad()
         loss.sum().backward()  # the seeds share no parameters: each learns its own loss
         self.opt.step()
         self.updates += 1
-        self._copied = self.updates % self.cfg.target_update_period == 0
+        self._copied = self.updates % self.target_update_period == 0
         if self._copied:
             hard_update_(self.q_target, self.q)
         for single in self.seed_agents:  # fused: each seed's own agent counts as its single run would

@@ -40,6 +40,10 @@ class DisCor:
         self.optimizer = FlatOptimizer(self.error_model, lr=cfg.lr or agent.q_lr)
         self.tau = torch.full((agent.n_critics,), float(cfg.tau_init), device=device)
         self.output = _OUTPUT[cfg.output]
+        # read every update: plain values, not OmegaConf reads (~8 us each)
+        self.uniform_warmup_updates = int(cfg.uniform_warmup_updates)
+        self.use_online_error_model, self.fixed_tau = bool(cfg.use_online_error_model), bool(cfg.fixed_tau)
+        self.power_discount, self.tau_rate = cfg.nstep_discount == "power", float(cfg.tau_rate)
         self.learning_steps = 0
         self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
 
@@ -79,7 +83,7 @@ class DisCor:
 
     def _bootstrap(self, batch, agent) -> torch.Tensor:
         """(1 - d) gamma, with gamma^n for n-step returns unless nstep_discount=plain."""
-        discount = batch["discount"] if self.cfg.nstep_discount == "power" else agent.gamma
+        discount = batch["discount"] if self.power_discount else agent.gamma
         return (1.0 - batch["terminated"]) * discount
 
     @torch.no_grad()
@@ -101,9 +105,9 @@ class DisCor:
         else:
             actions = agent.propose_next_actions(next_obs)
             delta_weights = self._delta_next_target = self._delta(self.error_target, next_obs, actions)
-        if self.learning_steps < self.cfg.uniform_warmup_updates:
+        if self.learning_steps < self.uniform_warmup_updates:
             return torch.full((*self.tau.shape, n), 1.0 / n, device=self.tau.device)
-        if self.cfg.use_online_error_model:
+        if self.use_online_error_model:
             delta_weights = self._delta(self.error_model, next_obs, actions)
         exponent = -self._bootstrap(batch, agent).unsqueeze(-2) * delta_weights / self.tau[..., None]
         return torch.softmax(exponent, dim=-1)  # over the batch, one distribution per critic
@@ -119,8 +123,8 @@ class DisCor:
         per_critic_loss.sum().backward()  # the models share no parameters: each learns its own loss
         self.optimizer.step()
         delta_mean = delta.detach().mean(-1)
-        if not self.cfg.fixed_tau:
-            self.tau.lerp_(delta_mean, self.cfg.tau_rate)
+        if not self.fixed_tau:
+            self.tau.lerp_(delta_mean, self.tau_rate)
         agent.update_error_target(self.error_target, self.error_model)
         self.learning_steps += 1
         stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(-1),
