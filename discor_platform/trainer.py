@@ -41,7 +41,7 @@ class Trainer:
         self.cfg, self.t = cfg, cfg.trainer
         # What the loop reads every env step or update, as plain numbers (an OmegaConf read
         # is ~8 us, a nested one ~17 us: ~10 per step were ~4% of a small DQN step).
-        t = cfg.trainer
+        t = self.t
         self.batch_size, self.total_steps = int(cfg.algo.batch_size), int(t.total_steps)
         self.warmup_steps, self.updates_per_step = int(t.warmup_steps), float(t.updates_per_step)
         self.log_every, self.eval_every = int(t.log_every), int(t.eval_every)

@@ -28,9 +28,14 @@ class TanhGaussianActor(nn.Module):
         mean, log_std = self.net(obs).chunk(2, dim=-1)
         return mean, log_std.clamp(self.log_std_min, self.log_std_max)
 
+    @staticmethod
+    def draw(mean: torch.Tensor, log_std: torch.Tensor) -> torch.Tensor:
+        """u ~ N(mean, exp(log_std)^2), reparameterised; the action is tanh(u)."""
+        return mean + log_std.exp() * torch.randn_like(mean)
+
     def sample(self, obs: torch.Tensor):
         mean, log_std = self(obs)
-        u = mean + log_std.exp() * torch.randn_like(mean)
+        u = self.draw(mean, log_std)
         return torch.tanh(u), L.tanh_gaussian_log_prob(u, mean, log_std)
 
 
@@ -146,8 +151,8 @@ class SAC:
         mean, log_std = self.actor(obs_t)
         if deterministic:
             return torch.tanh(mean).cpu().numpy()
-        # a ~ pi(.|s) as in TanhGaussianActor.sample (the same draw), without its log-density
-        return torch.tanh(mean + log_std.exp() * torch.randn_like(mean)).cpu().numpy()
+        # a ~ pi(.|s): sample()'s draw, without the log-density acting does not use
+        return torch.tanh(self.actor.draw(mean, log_std)).cpu().numpy()
 
     def _policy_forward_eager(self, obs):
         with self.compute():

@@ -17,11 +17,16 @@ import torch
 from discor_platform.replay.ring import ReplayBuffer
 
 
+def zeros_like_host(array: np.ndarray, device: torch.device) -> torch.Tensor:
+    """A zero device tensor of a host array's shape and dtype."""
+    return torch.zeros(array.shape, dtype=torch.from_numpy(array[:0]).dtype, device=device)
+
+
 class DeviceReplay:
-    def __init__(self, host: ReplayBuffer, device: torch.device, seed: int):
+    def __init__(self, host: ReplayBuffer, device: torch.device, seed: int, fields=None):
+        """``fields``: the host arrays mirrored row by row (default: the host's FIELDS)."""
         self.host, self.device = host, torch.device(device)
-        self.data = {k: torch.zeros(getattr(host, k).shape, dtype=torch.from_numpy(getattr(host, k)[:0]).dtype,
-                                    device=self.device) for k in host.FIELDS}
+        self.data = {k: zeros_like_host(getattr(host, k), self.device) for k in (fields or host.FIELDS)}
         self.generator = torch.Generator(self.device).manual_seed(int(seed))
 
     def __getattr__(self, name):  # size, capacity, can_sample, n_tasks, ...: the host's
@@ -78,9 +83,12 @@ class DeviceReplay:
     def state_dict(self) -> dict:
         return dict(self.host.state_dict(), device_generator=self.generator.get_state())
 
+    def _mirror_all(self) -> None:
+        """Mirror every stored row (after the host buffer was loaded)."""
+        self._mirror(self.host._filled())
+
     def load_state_dict(self, state: dict) -> None:
         self.host.load_state_dict(state)
-        filled = self.host._filled()
-        self._mirror(filled)
+        self._mirror_all()
         if "device_generator" in state:  # absent in a checkpoint of a run without the mirror
             self.generator.set_state(state["device_generator"])

@@ -16,23 +16,17 @@ from typing import Dict
 import numpy as np
 import torch
 
-from discor_platform.replay.device import DeviceReplay
+from discor_platform.replay.device import DeviceReplay, zeros_like_host
 from discor_platform.replay.frames import _ZERO, FrameReplay
-
-_TRANSITION_FIELDS = ("obs_ids", "next_ids", "action", "reward", "terminated", "discount")
-
-
-def _zeros_like(array: np.ndarray, device: torch.device) -> torch.Tensor:
-    return torch.zeros(array.shape, dtype=torch.from_numpy(array[:0]).dtype, device=device)
 
 
 class DeviceFrameReplay(DeviceReplay):
     def __init__(self, host: FrameReplay, device: torch.device, seed: int):
-        self.host, self.device = host, torch.device(device)
-        self.frames = _zeros_like(host.frames, self.device)
+        # Rows: the transitions' frame ids and scalars; the frames themselves by slot.
+        super().__init__(host, device, seed,
+                         fields=("obs_ids", "next_ids", "action", "reward", "terminated", "discount"))
+        self.frames = zeros_like_host(host.frames, self.device)
         self.owner = torch.as_tensor(host.owner, device=self.device).clone()  # the zero frame's slot included
-        self.data = {k: _zeros_like(getattr(host, k), self.device) for k in _TRANSITION_FIELDS}
-        self.generator = torch.Generator(self.device).manual_seed(int(seed))
         self.mirrored_frames = 0  # frames with ids below this are on the device
         self.stale = torch.zeros((), dtype=torch.bool, device=self.device)
 
@@ -74,9 +68,6 @@ class DeviceFrameReplay(DeviceReplay):
         self.check()
         return super().state_dict()
 
-    def load_state_dict(self, state: dict) -> None:
-        self.host.load_state_dict(state)
+    def _mirror_all(self) -> None:
         self.mirrored_frames = 0
         self._mirror(np.arange(self.host.size))
-        if "device_generator" in state:  # absent in a checkpoint of a run without the mirror
-            self.generator.set_state(state["device_generator"])
