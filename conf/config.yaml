@@ -30,8 +30,8 @@ hydra:
   output_subdir: null
   run:
     # A pure function of the configuration, so the same command resumes the same run.
-    dir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed}}
+    dir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed},${seeds}}
   sweep:
     dir: results/sweeps/${now:%Y-%m-%d_%H-%M-%S}
     # Absolute, so every job of a sweep lands in the same directory a single run uses.
-    subdir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed}}
+    subdir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed},${seeds}}

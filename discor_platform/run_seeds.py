@@ -34,11 +34,11 @@ def _seed_overrides(overrides, seed: int) -> List[str]:
     return kept + [f"seed={seed}"]
 
 
-def _seed_dirs(cfg, hydra_cfg, seeds) -> List[Path]:
+def seed_dirs(cfg, hydra_cfg, seeds) -> List[Path]:
     """Each seed's single-run directory; under an explicit hydra.run.dir, <dir>/seed<s>."""
     choices, overrides = hydra_cfg.runtime.choices, list(hydra_cfg.overrides.task)
     out = Path(hydra_cfg.runtime.output_dir)
-    if Path(rundir.run_dir_name(choices, overrides, cfg.seed)) == out:
+    if Path(rundir.run_dir_name(choices, overrides, cfg.seed, cfg.seeds)) == out:
         return [Path(rundir.run_dir_name(choices, overrides, s)) for s in seeds]
     return [out / f"seed{s}" for s in seeds]
 
@@ -61,7 +61,7 @@ def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
 
     seeds = seed_list(cfg)
     cfgs = [_seed_cfg(cfg, s) for s in seeds]
-    dirs = _seed_dirs(cfg, hydra_cfg, seeds)
+    dirs = seed_dirs(cfg, hydra_cfg, seeds)
     checked = [(c, d, check_run_dir(c, d)) for c, d in zip(cfgs, dirs)]  # every check before any write
     todo = [(c, d, info) for c, d, info in checked if info is not None]
     if not todo:

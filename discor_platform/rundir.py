@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 from typing import Iterable
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from discor_platform.config.validate import ConfigError
 
@@ -28,7 +28,11 @@ def _is_identity(key: str) -> bool:
     return not any(key == k or key.startswith(k + ".") or key.startswith(k + "/") for k in _NOT_IDENTITY)
 
 
-def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed) -> str:
+def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed, seeds=0) -> str:
+    """The run directory of ``seed``. A ``seeds=[a, b, ...]`` job gets seed a's, its first
+    seed's (so Hydra's files for the job land in a directory of the group)."""
+    if isinstance(seeds, (list, ListConfig)) and seeds and isinstance(seeds[0], int):
+        seed = seeds[0]
     extra = sorted(o for o in overrides
                    if _override_key(o) not in _NAMED and not _override_key(o).startswith("hydra")
                    and _is_identity(_override_key(o)))

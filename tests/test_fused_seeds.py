@@ -207,6 +207,8 @@ def test_a_seed_of_a_group_is_an_ordinary_run(tmp_path):
     cli(args, tmp_path)
     runs = run_dirs(tmp_path)
     assert [r.name for r in runs] == ["seed4", "seed9"]
+    # and no directory of a seed the group does not train (Hydra's files go to seed4's)
+    assert sorted(p.name for p in runs[0].parent.iterdir()) == ["seed4", "seed9"]
     for run, seed in zip(runs, (4, 9)):
         info = json.loads((run / "run.json").read_text())
         assert info["status"] == "finished" and info["seed"] == seed

@@ -110,6 +110,18 @@ def test_sweep_ends_with_its_report(workdir):
     assert set(table["seed"]) == {0, 1} and set(table["config"]) == {"sac", "discor_sac"}
 
 
+def test_a_sweep_of_seed_groups_reports_every_seed(workdir):
+    """seeds=K jobs in a sweep: the sweep's report has each seed's run, not one run per job."""
+    cli(["-m", "algo=sac,discor_sac", "seeds=2"] + TINY + ["trainer.total_steps=200", "trainer.eval_every=100"],
+        workdir)
+    cli(["-m", "seeds=[4,5],[6,7]"] + TINY + ["trainer.total_steps=200", "trainer.eval_every=100"], workdir)
+    first, second = sorted(Path(workdir, "results", "sweeps").glob("*/report/index.html"))
+    for index, seeds, configs in ((first, {0, 1}, {"sac", "discor_sac"}), (second, {4, 5, 6, 7}, {"sac"})):
+        table = pd.read_csv(index.parent / "evaluations.csv")
+        assert set(table["seed"]) == seeds and set(table["config"]) == configs
+        assert index.read_text().count('class="run"') == len(seeds) * len(configs)
+
+
 def test_report_cli(workdir, tmp_path):
     make_run(tmp_path / "runs", seed=0)
     out = cli_report([str(tmp_path / "runs"), "--out", str(tmp_path / "rep")], workdir)

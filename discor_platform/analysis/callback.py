@@ -1,6 +1,7 @@
 """Hydra callback: every multirun sweep ends with the report of its own runs, written to
-``<sweep dir>/report/index.html``. Jobs record their run directory in
-``<sweep dir>/runs.txt`` (a file, so jobs in other processes or on SLURM nodes count too)."""
+``<sweep dir>/report/index.html``. Jobs record their run directories (one, or one per seed
+of seeds=K) in ``<sweep dir>/runs.txt`` (a file, so jobs in other processes or on SLURM
+nodes count too)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -25,8 +26,14 @@ class ReportOnMultirunEnd(Callback):
             return
         sweep_dir = Path(str(hc.sweep.dir)).resolve()
         sweep_dir.mkdir(parents=True, exist_ok=True)
+        if config.get("seeds"):  # seeds=K: the job writes K run directories, not its output dir
+            from discor_platform.run_seeds import seed_dirs, seed_list
+
+            dirs = seed_dirs(config, hc, seed_list(config))
+        else:
+            dirs = [hc.runtime.output_dir]
         with open(sweep_dir / "runs.txt", "a") as f:
-            f.write(str(Path(hc.runtime.output_dir).resolve()) + "\n")
+            f.write("".join(str(Path(d).resolve()) + "\n" for d in dirs))
 
     def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
         if "launcher" in config.hydra and config.hydra.launcher.get("wait", True) is False:
