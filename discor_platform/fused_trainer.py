@@ -56,6 +56,7 @@ class FusedTrainer:
         """``weighting``: a fused training distribution (DisCor), else each seed's own
         (uniform, PER: sampling and priorities are per seed and cheap) is used."""
         self.lanes, self.agent, self.weighting = lanes, agent, weighting
+        self.governor = None  # threads.Governor (run_seeds.py)
         self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
 
@@ -112,6 +113,8 @@ class FusedTrainer:
                     for t in lanes:
                         t.checkpoint()
                     raise RunInterrupted(stop, first.step, old.get(stop))
+                if self.governor is not None:
+                    self.governor.tick()
                 prev = first.step
                 self._act()
                 for t in lanes:

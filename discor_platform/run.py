@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import contextlib
-import os
 import random
 import signal
 import sys
@@ -14,7 +13,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform import rundir
+from discor_platform import rundir, threads
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported, validate
@@ -40,33 +39,12 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
-def _cores() -> int:
-    """The cores this process may run on (its affinity mask: taskset, cgroup cpusets)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
-def _threads(cfg, hydra_cfg) -> int:
-    """torch threads: the configured number, else this job's share of the cores it may use
-    (a SLURM allocation, or cores // n_jobs for a parallel local sweep, or all of them)."""
-    if cfg.threads:
-        return int(cfg.threads)
-    if os.environ.get("SLURM_CPUS_PER_TASK"):
-        return int(os.environ["SLURM_CPUS_PER_TASK"])
-    n_jobs = hydra_cfg.launcher.get("n_jobs") if "launcher" in hydra_cfg else None
-    if n_jobs and int(n_jobs) > 0:
-        return max(1, _cores() // int(n_jobs))
-    return _cores()
-
-
-def _seed_everything(cfg, threads: int) -> None:
+def _seed_everything(cfg, n_threads: int) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed % 2**32)
     torch.manual_seed(cfg.seed)
-    if threads:
-        torch.set_num_threads(threads)
+    if n_threads:
+        torch.set_num_threads(n_threads)
     set_determinism(bool(cfg.deterministic))
 
 
@@ -183,8 +161,9 @@ class Lane:
         print(f"discor_platform: finished {self.run_dir} (step {t.step}, last eval return {t.last_eval_return:.2f})")
 
 
-def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, threads: int, wandb_reinit=None) -> Lane:
-    _seed_everything(cfg, threads)  # before the networks: a run's initialisation is a function of its seed
+def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_threads: int,
+               wandb_reinit=None) -> Lane:
+    _seed_everything(cfg, n_threads)  # before the networks: a run's initialisation is a function of its seed
     info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
     exact = cfg.trainer.source == "exact"
@@ -232,7 +211,9 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, thr
 
 
 def _train(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, choices: dict) -> str:
-    lane = build_lane(cfg, run_dir, info, choices, _threads(cfg, hydra_cfg))
+    n_threads = threads.choose(cfg, hydra_cfg, info.data.get("torch_threads"))
+    lane = build_lane(cfg, run_dir, info, choices, n_threads)
+    lane.trainer.governor = threads.governor_for(cfg, hydra_cfg, n_threads, lane.trainer.agent)
     restored = lane.trainer.checkpointer.load_latest()
     lane.restore(restored)
     try:

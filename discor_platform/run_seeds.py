@@ -10,10 +10,10 @@ from typing import List
 
 from omegaconf import DictConfig
 
-from discor_platform import rundir
+from discor_platform import rundir, threads
 from discor_platform.config.validate import ConfigError
 from discor_platform.fused_trainer import FusedTrainer, SeedView
-from discor_platform.run import _threads, build_lane, check_run_dir, open_run_dir, record_outcome
+from discor_platform.run import build_lane, check_run_dir, open_run_dir, record_outcome
 
 
 def seed_list(cfg: DictConfig) -> List[int]:
@@ -73,8 +73,10 @@ def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
         open_run_dir(c, hydra_cfg, d, info, _seed_overrides(overrides, c.seed))
     choices = dict(hydra_cfg.runtime.choices)
     with record_outcome([info for _, _, info in todo], [d for _, d, _ in todo]):
-        threads = _threads(cfg, hydra_cfg)
-        lanes = [build_lane(c, d, info, choices, threads, wandb_reinit="create_new") for c, d, info in todo]
+        # resumed seeds keep the threads they started with (threads.choose), if they agree
+        previous = {info.data.get("torch_threads") for _, _, info in todo}
+        n_threads = threads.choose(cfg, hydra_cfg, previous.pop() if len(previous) == 1 else None)
+        lanes = [build_lane(c, d, info, choices, n_threads, wandb_reinit="create_new") for c, d, info in todo]
         trainers = [lane.trainer for lane in lanes]
         agents = [t.agent for t in trainers]
         agent = type(agents[0]).fuse(agents)
@@ -88,7 +90,9 @@ def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
         try:
             restored = _restore(lanes, common)
             print(f"discor_platform: training seeds {[c.seed for c, _, _ in todo]} together")
-            FusedTrainer(trainers, agent, weighting).run(resumed=restored)
+            fused = FusedTrainer(trainers, agent, weighting)
+            fused.governor = threads.governor_for(cfg, hydra_cfg, n_threads, agents[0])
+            fused.run(resumed=restored)
         finally:
             for lane in lanes:
                 lane.close()

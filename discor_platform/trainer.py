@@ -58,6 +58,7 @@ class Trainer:
         self._equal_weight_stats = {k: torch.tensor(v, device=device) for k, v in UNIFORM_WEIGHT_STATS.items()}
         self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
         self._stop_signal = None
+        self.governor = None  # threads.Governor: torch threads that follow the load (run.py)
 
     @property
     def last_eval_return(self) -> float:
@@ -122,7 +123,8 @@ class Trainer:
             ep = np.array(self._episodes, dtype=float)
             row.update(train_return_mean=ep[:, 0].mean(), train_clean_return_mean=ep[:, 1].mean(),
                        train_episodes=len(ep))
-        row.update(env_steps_per_s=steps / max(elapsed, 1e-9), updates_per_s=updates / max(elapsed, 1e-9))
+        row.update(env_steps_per_s=steps / max(elapsed, 1e-9), updates_per_s=updates / max(elapsed, 1e-9),
+                   torch_threads=torch.get_num_threads())
         self.train_log.write(row)
         for sink in self.sinks:
             sink.log("train", row)
@@ -216,6 +218,8 @@ class Trainer:
                 if self._stop_signal is not None:
                     self.checkpoint()
                     raise RunInterrupted(self._stop_signal, self.step, old.get(self._stop_signal))
+                if self.governor is not None:
+                    self.governor.tick()
                 prev = self.step
                 self._collect()
                 self._learn(prev)

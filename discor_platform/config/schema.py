@@ -264,7 +264,7 @@ class RunConfig:
     # torch.compile the SAC update's forward passes (off by default: ~10-30 s to compile,
     # needs a C++ compiler on CPU; benchmarks/update_speed.py measures when it pays)
     compile: bool = False
-    # torch intra-op threads; 0 = torch's default. Parallel local sweeps must share cores.
+    # torch intra-op threads; 0 = chosen from the allocation and the load (threads.py).
     threads: int = 0
     deterministic: bool = True
     experiment: Optional[str] = None

@@ -67,7 +67,7 @@ def check_ranges(cfg: DictConfig) -> None:
     _require(cfg.precision == "fp32" or a.name != "fqi",
              f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
     _require(not cfg.compile or a.name == "sac", f"compile=true is for the SAC agents; algo={a.name} runs eager")
-    _require(cfg.threads >= 0, f"threads must be >= 0 (0 = torch's default), got {cfg.threads}")
+    _require(cfg.threads >= 0, f"threads must be >= 0 (0 = chosen from the cores and their load), got {cfg.threads}")
     for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
     for key in ("warmup_steps", "updates_per_step"):
