@@ -13,7 +13,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform import rundir, threads
+from discor_platform import rundir, run_lock, threads
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported, validate
@@ -57,14 +57,15 @@ def set_determinism(deterministic: bool) -> None:
     torch.utils.deterministic.fill_uninitialized_memory = False
 
 
-def check_run_dir(cfg: DictConfig, run_dir: Path) -> RunInfo | None:
-    """May ``cfg`` run in ``run_dir``? Its RunInfo, or None when the run already finished.
-    Writes nothing: a refusal leaves every directory as it was."""
+def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo | None:
+    """May ``cfg`` run in ``run_dir``? Its RunInfo, or None when the run already finished
+    (said unless ``say`` is false). Writes nothing: a refusal leaves every directory as it was."""
     info = RunInfo(run_dir / "run.json")
     if info.data:
         rundir.check_same_config(run_dir, cfg)
         if info.data.get("status") == "finished":
-            print(f"discor_platform: run already finished, nothing to do: {run_dir}")
+            if say:
+                print(f"discor_platform: run already finished, nothing to do: {run_dir}")
             return None
     else:
         rundir.check_foreign(run_dir)
@@ -106,12 +107,15 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
 
         return run_seeds(cfg, hydra_cfg)
     run_dir = Path(hydra_cfg.runtime.output_dir)
-    info = check_run_dir(cfg, run_dir)
-    if info is None:
+    if check_run_dir(cfg, run_dir) is None:  # refused or finished: no lock file is written
         return "already finished"
-    open_run_dir(cfg, hydra_cfg, run_dir, info, list(hydra_cfg.overrides.task))
-    with record_outcome([info], [run_dir]):
-        return _train(cfg, hydra_cfg, run_dir, info, dict(hydra_cfg.runtime.choices))
+    with run_lock.hold([run_dir]):
+        info = check_run_dir(cfg, run_dir, say=False)  # again, now that no other process can change it
+        if info is None:
+            return "already finished"
+        open_run_dir(cfg, hydra_cfg, run_dir, info, list(hydra_cfg.overrides.task))
+        with record_outcome([info], [run_dir]):
+            return _train(cfg, hydra_cfg, run_dir, info, dict(hydra_cfg.runtime.choices))
 
 
 def _replay_on_device(cfg, device: torch.device, replay) -> bool:

@@ -10,7 +10,7 @@ from typing import List
 
 from omegaconf import DictConfig
 
-from discor_platform import rundir, threads
+from discor_platform import rundir, run_lock, threads
 from discor_platform.config.validate import ConfigError
 from discor_platform.fused_trainer import FusedTrainer, SeedView
 from discor_platform.run import build_lane, check_run_dir, open_run_dir, record_outcome
@@ -56,18 +56,33 @@ def _common_checkpoints(todo) -> set | None:
     return common
 
 
-def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
+def _plan(cfg: DictConfig, hydra_cfg, seeds, say: bool = True):
+    """(the seeds still to train as (cfg, dir, RunInfo), their common checkpoint steps), or
+    None when every seed has finished. Reads only: every check before any write."""
     from discor_platform.checkpoint import Checkpointer
 
-    seeds = seed_list(cfg)
     cfgs = [_seed_cfg(cfg, s) for s in seeds]
-    dirs = seed_dirs(cfg, hydra_cfg, seeds)
-    checked = [(c, d, check_run_dir(c, d)) for c, d in zip(cfgs, dirs)]  # every check before any write
+    checked = [(c, d, check_run_dir(c, d, say)) for c, d in zip(cfgs, seed_dirs(cfg, hydra_cfg, seeds))]
     todo = [(c, d, info) for c, d, info in checked if info is not None]
     if not todo:
+        return None
+    return todo, _common_checkpoints([(c.seed, Checkpointer(d / "checkpoints", c.trainer.keep_checkpoints))
+                                      for c, d, _ in todo])
+
+
+def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
+    seeds = seed_list(cfg)
+    plan = _plan(cfg, hydra_cfg, seeds)  # refusals and finished seeds leave no lock file
+    if plan is None:
         return "already finished"
-    common = _common_checkpoints([(c.seed, Checkpointer(d / "checkpoints", c.trainer.keep_checkpoints))
-                                  for c, d, _ in todo])
+    with run_lock.hold([d for _, d, _ in plan[0]]):
+        plan = _plan(cfg, hydra_cfg, seeds, say=False)  # again, now that no other process can change them
+        if plan is None:
+            return "already finished"
+        return _train_seeds(cfg, hydra_cfg, *plan)
+
+
+def _train_seeds(cfg: DictConfig, hydra_cfg, todo, common) -> str:
     overrides = list(hydra_cfg.overrides.task)
     for c, d, info in todo:
         open_run_dir(c, hydra_cfg, d, info, _seed_overrides(overrides, c.seed))
@@ -99,6 +114,8 @@ def run_seeds(cfg: DictConfig, hydra_cfg) -> str:
         for lane in lanes:
             lane.finished()
     return "finished"
+
+
 
 
 def _restore(lanes, common) -> bool:
