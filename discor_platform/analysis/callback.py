@@ -26,12 +26,14 @@ class ReportOnMultirunEnd(Callback):
             return
         sweep_dir = Path(str(hc.sweep.dir)).resolve()
         sweep_dir.mkdir(parents=True, exist_ok=True)
+        dirs = [hc.runtime.output_dir]
         if config.get("seeds"):  # seeds=K: the job writes K run directories, not its output dir
             from discor_platform.run_seeds import seed_dirs, seed_list
 
-            dirs = seed_dirs(config, hc, seed_list(config))
-        else:
-            dirs = [hc.runtime.output_dir]
+            try:
+                dirs = seed_dirs(config, hc, seed_list(config))
+            except (TypeError, ValueError):  # a bad seeds= value: the job itself refuses it
+                pass
         with open(sweep_dir / "runs.txt", "a") as f:
             f.write("".join(str(Path(d).resolve()) + "\n" for d in dirs))
 
