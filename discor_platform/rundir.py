@@ -88,7 +88,8 @@ def check_foreign(run_dir: Path) -> None:
     """A directory without run.json may hold only Hydra's job log, and the .hydra/ and .lock
     (run_lock.py) of a start killed before its run.json was written."""
     if run_dir.is_dir():
-        foreign = [p.name for p in run_dir.iterdir() if not p.name.endswith(".log") and p.name not in (".hydra", ".lock")]
+        ours = (".hydra", ".lock")
+        foreign = [p.name for p in run_dir.iterdir() if not p.name.endswith(".log") and p.name not in ours]
         if foreign:
             raise ConfigError(f"{run_dir} exists and is not a discor_platform run directory "
                               f"(holds {', '.join(sorted(foreign)[:3])}); pass another hydra.run.dir")

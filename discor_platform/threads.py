@@ -13,12 +13,16 @@ from typing import Callable, Dict, Iterable, Optional
 import torch
 
 
-def cores() -> int:
-    """The cores this process may run on (its affinity mask: taskset, cgroup cpusets)."""
+def _cpus() -> list:
+    """The CPUs this process may run on (its affinity mask: taskset, cgroup cpusets)."""
     try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
+        return sorted(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux: no per-CPU load either
+        return []
+
+
+def cores() -> int:
+    return len(_cpus()) or os.cpu_count() or 1
 
 
 def _cpu_times() -> Dict[int, tuple]:
@@ -41,19 +45,23 @@ def _cpu_times() -> Dict[int, tuple]:
     return out
 
 
-def busy_cores(cpus: Iterable[int], window_s: float = 0.25,
-               sample: Callable[[], Dict[int, tuple]] = _cpu_times) -> float:
-    """How many of ``cpus`` other processes kept busy over the next ``window_s`` seconds (this
-    process sleeps meanwhile): the sum of the CPUs' busy fractions."""
-    before = sample()
-    time.sleep(window_s)
-    after = sample()
+def _busy_between(before: Dict[int, tuple], after: Dict[int, tuple], cpus: Iterable[int]) -> float:
+    """The sum of ``cpus``' busy fractions between two _cpu_times samples."""
     busy = 0.0
     for cpu in cpus:
         if cpu in before and cpu in after:
             d_busy, d_total = (a - b for a, b in zip(after[cpu], before[cpu]))
             busy += d_busy / d_total if d_total > 0 else 0.0
     return busy
+
+
+def busy_cores(cpus: Iterable[int], window_s: float = 0.25,
+               sample: Callable[[], Dict[int, tuple]] = _cpu_times) -> float:
+    """How many of ``cpus`` other processes kept busy over the next ``window_s`` seconds (this
+    process sleeps meanwhile): the sum of the CPUs' busy fractions."""
+    before = sample()
+    time.sleep(window_s)
+    return _busy_between(before, sample(), cpus)
 
 
 def free_cores(busy: float, n_cores: int) -> int:
@@ -74,13 +82,6 @@ def _allocated(cfg, hydra_cfg) -> Optional[int]:
     return None
 
 
-def _cpus() -> list:
-    try:
-        return sorted(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux: no per-CPU load either
-        return []
-
-
 def _convolutional(agent) -> bool:
     return any(isinstance(m, torch.nn.modules.conv._ConvNd) for v in vars(agent).values()
                if isinstance(v, torch.nn.Module) for m in v.modules())
@@ -91,11 +92,10 @@ def governor_for(cfg, hydra_cfg, n_threads: int, agent) -> Optional["Governor"]:
     depend on the thread count: convolutions round differently with another count (~1e-7 in
     a Pong smoke run), so a convolutional agent follows the load only with deterministic=false.
     The MLP agents' updates give the same bits with 1 or 2 threads (tests/test_threads.py)."""
-    if _allocated(cfg, hydra_cfg) is not None or not _cpus():
+    cpus = _cpus()
+    if _allocated(cfg, hydra_cfg) is not None or not cpus or (cfg.deterministic and _convolutional(agent)):
         return None
-    if cfg.deterministic and _convolutional(agent):
-        return None
-    return Governor(n_threads, _cpus())
+    return Governor(n_threads, cpus)
 
 
 def _own_cpu_s() -> float:
@@ -114,7 +114,8 @@ class Governor:
 
     def __init__(self, threads: int, cpus, period_s: float = 2.0, sample=_cpu_times, own_cpu_s=_own_cpu_s,
                  clock=time.monotonic, set_threads=None):
-        self.threads, self.cpus, self.n = threads, list(cpus), len(list(cpus))
+        self.threads, self.cpus = threads, list(cpus)
+        self.n = len(self.cpus)
         self.period_s, self.sample, self.own_cpu_s, self.clock = period_s, sample, own_cpu_s, clock
         self.set_threads = set_threads or torch.set_num_threads
         self._pending = None
@@ -136,11 +137,7 @@ class Governor:
         t0, stat0, own0 = self._t, self._stat, self._own
         self._mark()
         wall = self._t - t0
-        total = 0.0
-        for cpu in self.cpus:
-            if cpu in stat0 and cpu in self._stat:
-                d_busy, d_total = (a - b for a, b in zip(self._stat[cpu], stat0[cpu]))
-                total += d_busy / d_total if d_total > 0 else 0.0
+        total = _busy_between(stat0, self._stat, self.cpus)
         own = (self._own - own0) / wall if wall > 0 else 0.0
         want = self.wanted(total, own)
         if want == self.threads:

@@ -164,7 +164,8 @@ def test_allocated_threads_and_deterministic_convolutional_runs_are_not_governed
 
     hydra_cfg = OmegaConf.create({"launcher": {}})
     cfg = lambda **kw: OmegaConf.create({"threads": 0, "deterministic": True, **kw})
-    mlp, cnn = types.SimpleNamespace(q=torch.nn.Linear(2, 2)), types.SimpleNamespace(q=PerActionNet((4, 84, 84), 6, [512]))
+    mlp = types.SimpleNamespace(q=torch.nn.Linear(2, 2))
+    cnn = types.SimpleNamespace(q=PerActionNet((4, 84, 84), 6, [512]))
     assert isinstance(threads.governor_for(cfg(), hydra_cfg, 2, mlp), threads.Governor)
     assert threads.governor_for(cfg(), hydra_cfg, 2, cnn) is None
     assert isinstance(threads.governor_for(cfg(deterministic=False), hydra_cfg, 2, cnn), threads.Governor)

@@ -43,10 +43,6 @@ class DeviceFrameReplay(DeviceReplay):
         for k, v in self.data.items():
             v[rows] = torch.as_tensor(getattr(h, k)[idx], device=self.device)
 
-    def sample_uniform(self, rng, n: int) -> torch.Tensor:
-        """n indices uniform over the stored transitions, from this buffer's device generator."""
-        return torch.randint(0, self.host.size, (n,), generator=self.generator, device=self.device)
-
     def _stacks(self, ids: torch.Tensor) -> torch.Tensor:
         n = self.host.n_frames
         slots = torch.where(ids == _ZERO, n, ids % n)

@@ -26,6 +26,7 @@ _RECENT = 256      # frames kept in the content index: enough for n-step with ma
 
 class FrameReplay:
     FIELDS = ReplayBuffer.FIELDS
+    n_tasks = 1  # Atari is single-task: the device mirror samples it as a one-ring buffer
 
     def __init__(self, capacity: int, obs_shape: Tuple[int, ...], action_shape: Tuple[int, ...],
                  action_dtype=np.int64, frame_slack: float = 0.0625):
