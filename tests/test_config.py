@@ -61,6 +61,7 @@ BAD = [
     (["algo=dqn"], "algo=dqn needs a discrete action space but env=pendulum is continuous; "
                    "algorithms for continuous actions: sac"),
     (["algo=discor_sac", "algo.weighting.output=exp"], "valid choices: linear, softplus, relu"),
+    (["algo=discor_sac", "algo.weighting.next_actions=both"], "valid choices: shared, independent"),
     (["algo=per_sac", "algo.weighting.critic_reduce=min"], "valid choices: mean, max"),
     (["algo/weighting=per", "algo.weighting.beta0=2"], "algo.weighting.beta0 must be in [0, 1]"),
     (["env=pendulm"], "valid choices: ant, asterix, atari, breakout, cartpole"),

@@ -44,3 +44,15 @@ def test_a_run_shorter_than_the_log_period_keeps_its_training_log(workdir):
     header = lines[0].split(",")
     assert len(lines) == 2 and lines[1].split(",")[0] == "250"  # one row: the run's last, partial window
     assert {"critic_loss", "discor_tau1", "weight_ess"} <= set(header)
+    assert json.loads((run_dir / "run.json").read_text())["discor_next_actions"] == "independent"
+
+
+def test_fused_discor_sac_with_a_shared_next_action_runs_and_says_so(workdir):
+    cli(TINY + ["algo=discor_sac", "algo.weighting.next_actions=shared", "seeds=2", "trainer.total_steps=250"],
+        workdir)
+    runs = run_dirs(workdir)
+    assert len(runs) == 2
+    for run_dir in runs:
+        assert json.loads((run_dir / "run.json").read_text())["discor_next_actions"] == "shared"
+        rows = (run_dir / "train.csv").read_text().splitlines()
+        assert len(rows) >= 2 and "discor_tau1" in rows[0]

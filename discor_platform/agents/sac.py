@@ -41,7 +41,7 @@ class TanhGaussianActor(nn.Module):
 
 class SAC:
     n_critics = 2
-    # DisCor's error target bootstraps from a fresh policy sample a''' ~ pi(.|s').
+    # DisCor's next actions are policy samples: its own (independent) or the target's (shared).
     resample_error_actions = True
 
     def __init__(self, cfg, spec, device: torch.device, precision: str = "fp32", compile_: bool = False):
@@ -139,10 +139,18 @@ class SAC:
         """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
         return _fused_critic(models)
 
+    _shared_next = None  # (next_obs, a', log pi(a'|s')) proposed to DisCor, for update's target
+
     @torch.no_grad()
-    def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
-        with self.compute():
-            return self.actor.sample(self._flat_obs(next_obs))[0]
+    def propose_next_actions(self, next_obs: torch.Tensor, shared: bool = False) -> torch.Tensor:
+        """a' ~ pi(.|s'); shared: the next update bootstraps its critic target from this a'."""
+        if not shared:
+            self._shared_next = None
+            with self.compute():
+                return self.actor.sample(self._flat_obs(next_obs))[0]
+        next_action, next_log_prob = self._policy_forward(self._flat_obs(next_obs))  # as update's own
+        self._shared_next = (next_obs, next_action, next_log_prob)
+        return next_action
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
         L.polyak_(*matched_tensors(target, online), self.tau)
@@ -193,9 +201,13 @@ class SAC:
 
         # a ~ pi(.|s) for the policy loss (backpropagated); a' ~ pi(.|s') for the target under
         # no-grad: a separate pass, so the actor's backward runs over B rows, not 2B.
+        shared, self._shared_next = self._shared_next, None
         pi_action, log_prob = self._policy_forward(obs)
-        with torch.no_grad():
-            next_action, next_log_prob = self._policy_forward(next_obs)
+        if shared is not None and shared[0] is batch["next_obs"]:
+            next_action, next_log_prob = shared[1:]
+        else:
+            with torch.no_grad():
+                next_action, next_log_prob = self._policy_forward(next_obs)
         critic_loss, q, target = self._critic_forward(obs, action, next_obs, next_action, next_log_prob,
                                                       batch["reward"], batch["terminated"], batch["discount"],
                                                       weights, alpha)

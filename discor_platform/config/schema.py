@@ -60,6 +60,11 @@ class DisCorConfig(WeightingConfig):
     # chooses a weighting on them"; replay: Algorithm 1's buffer mu, here the mean of all
     # past d^{pi_j} (exact mode's `replay`). The paper does not settle it (tabular.md s. 7).
     exact_base: str = "uniform"
+    # SAC: the next actions a' ~ pi(.|s') at which Delta_bar(s', a') enters the weights and the
+    # error target. shared: the critic target's own a' serves both (the paper's E_{a'~pi}; one
+    # actor pass and one B-row Delta_bar pass); independent: two fresh samples a'', a''' besides
+    # it (what the public ports do). DQN takes pi(.|s') exactly, so both read the same there.
+    next_actions: str = "independent"
 
 
 @dataclass

@@ -132,6 +132,8 @@ def check_weighting(w) -> None:
                  f"algo.weighting.nstep_discount={w.nstep_discount!r}; valid choices: power, plain")
         _require(w.exact_base in ("uniform", "replay"),
                  f"algo.weighting.exact_base={w.exact_base!r}; valid choices: uniform, replay")
+        _require(w.next_actions in ("shared", "independent"),
+                 f"algo.weighting.next_actions={w.next_actions!r}; valid choices: shared, independent")
         _require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
         _require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
 

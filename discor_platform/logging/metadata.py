@@ -81,6 +81,9 @@ class RunInfo:
             slurm_restart_count=int(os.environ.get("SLURM_RESTART_COUNT", 0)) if "SLURM_JOB_ID" in os.environ else None,
             last_start=now(),
         )
+        weighting = cfg.algo.get("weighting") or {}
+        if "next_actions" in weighting and cfg.algo.get("name") == "sac":  # which DisCor-SAC reading ran
+            fields["discor_next_actions"] = weighting["next_actions"]
         if first:
             fields["start_time"] = fields["last_start"]
             fields["starts"] = 1

@@ -6,10 +6,11 @@ Per learning step, for each critic i and its own error model Delta_i:
   loss      mean_b (Delta_i(s, a) - t_i)^2, Adam at the Q learning rate
   tau_i  <- (1 - eta) tau_i + eta mean_b Delta_i(s, a)                  (before the optimiser step)
   Delta_bar_i follows Delta_i by the agent's own target rule (Polyak for SAC, hard copy for DQN).
-a'' and a3 are next actions proposed by the agent: two independent policy samples (SAC), or
-(discrete actions, ``next_action_distribution``) the policy pi(.|s') itself, and then
-Delta_bar(s', a'') = Delta_bar(s', a3) = sum_a' pi(a'|s') Delta_bar(s', a') exactly (the
-paper's E_{a'~pi}; greedy pi is one-hot). The agent also supplies the error model's
+a'' and a3 are next actions proposed by the agent: for SAC one policy sample a' ~ pi(.|s'),
+which the critic target then bootstraps from too (``next_actions=shared``), or two samples of
+their own (``independent``); for discrete actions (``next_action_distribution``) the policy
+pi(.|s') itself, and then Delta_bar(s', a'') = Delta_bar(s', a3) = sum_a' pi(a'|s')
+Delta_bar(s', a') exactly (the paper's E_{a'~pi}; greedy pi is one-hot). The agent also supplies the error model's
 architecture; nothing here knows which agent it serves.
 """
 from __future__ import annotations
@@ -46,6 +47,7 @@ class DisCor:
         self.uniform_warmup_updates = int(cfg.uniform_warmup_updates)
         self.use_online_error_model, self.fixed_tau = bool(cfg.use_online_error_model), bool(cfg.fixed_tau)
         self.power_discount, self.tau_rate = cfg.nstep_discount == "power", float(cfg.tau_rate)
+        self.shared_next_actions = cfg.next_actions == "shared"
         self.learning_steps = 0
         self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
 
@@ -105,14 +107,15 @@ class DisCor:
         next_obs, n = batch["next_obs"], batch["reward"].shape[-1]
         # Delta_bar at (s', a'') for the weights and at (s', a3) for the error target, in one
         # batched pass. Delta_bar does not change before observe() uses it, so this is exact.
-        if agent.resample_error_actions:
+        if agent.resample_error_actions and not self.shared_next_actions:
             both = torch.cat([next_obs, next_obs], dim=batch["reward"].dim() - 1)
             actions = agent.propose_next_actions(both)
             deltas = self._delta(self.error_target, both, actions)
             delta_weights, self._delta_next_target = deltas[..., :n], deltas[..., n:]
             actions = actions[..., :n, :]
-        else:
-            actions = agent.propose_next_actions(next_obs)
+        else:  # one proposal; a sampling agent keeps it for its own target (shared)
+            actions = (agent.propose_next_actions(next_obs, shared=True) if agent.resample_error_actions
+                       else agent.propose_next_actions(next_obs))
             delta_weights = self._delta_next_target = self._next_delta(self.error_target, next_obs, actions, agent)
         if self.learning_steps < self.uniform_warmup_updates:
             return torch.full((*self.tau.shape, n), 1.0 / n, device=self.tau.device)
