@@ -46,7 +46,7 @@ def _sync_errors(device: str):
 def no_sync_updates(algo: str, env: str, device: str, updates: int = 4) -> str:
     """Warm up a smoke run on ``device`` with the replay there, then make ``updates``
     learning steps with synchronising CUDA calls raising. Returns "ok" or the error."""
-    from discor_platform.run import build_lane
+    from discor_platform.lane import build_lane
 
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
         cfg = compose("config", overrides=["experiment=smoke", f"algo={algo}", f"env={env}", f"device={device}",

@@ -21,7 +21,7 @@ from discor_platform.agents.sac import SAC
 from discor_platform.config.schema import DisCorConfig, SACConfig
 from discor_platform.envs import make_env, spec_of
 from discor_platform.evaluation.episodes import EpisodeEvaluator
-from discor_platform.run import _mc_probe
+from discor_platform.lane import _mc_probe
 from discor_platform.weighting.discor import DisCor
 
 

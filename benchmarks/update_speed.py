@@ -30,7 +30,7 @@ from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
 from discor_platform.replay.device import DeviceReplay
-from discor_platform.run import set_determinism
+from discor_platform.lane import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.weighting import make_weighting
 

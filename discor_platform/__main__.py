@@ -28,7 +28,7 @@ def _fail(message: str) -> None:
 def _job(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
-    from discor_platform.config.validate import ConfigError
+    from discor_platform.config.errors import ConfigError
     from discor_platform.run import run
     from discor_platform.storage import StorageError
     from discor_platform.trainer import RunInterrupted
@@ -66,7 +66,7 @@ def _register_slurm_launcher() -> None:
 def main() -> None:
     from discor_platform.config.precheck import precheck, print_help
     from discor_platform.config.schema import register
-    from discor_platform.config.validate import ConfigError
+    from discor_platform.config.errors import ConfigError
     from discor_platform.rundir import register_resolver
 
     register()

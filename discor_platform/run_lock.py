@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Iterable, List
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 
 try:
     import fcntl

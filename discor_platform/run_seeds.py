@@ -5,21 +5,16 @@ logs and checkpoints), so the results pipeline, resume and a later single-seed c
 see ordinary runs. Every seed's directory is checked before anything is written."""
 from __future__ import annotations
 
-from pathlib import Path
 from typing import List
 
 from omegaconf import DictConfig
 
 from discor_platform import rundir, run_lock, threads
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 from discor_platform.fused_trainer import FusedTrainer, SeedView
-from discor_platform.run import build_lane, check_run_dir, open_run_dir, record_outcome
-
-
-def seed_list(cfg: DictConfig) -> List[int]:
-    if isinstance(cfg.seeds, int):
-        return [int(cfg.seed) + i for i in range(int(cfg.seeds))]
-    return [int(s) for s in cfg.seeds]
+from discor_platform.lane import build_lane
+from discor_platform.lifecycle import check_run_dir, open_run_dir, record_outcome
+from discor_platform.rundir import seed_dirs, seed_list
 
 
 def _seed_cfg(cfg: DictConfig, seed: int) -> DictConfig:
@@ -32,15 +27,6 @@ def _seed_cfg(cfg: DictConfig, seed: int) -> DictConfig:
 def _seed_overrides(overrides, seed: int) -> List[str]:
     kept = [o for o in overrides if rundir._override_key(o) not in ("seed", "seeds")]
     return kept + [f"seed={seed}"]
-
-
-def seed_dirs(cfg, hydra_cfg, seeds) -> List[Path]:
-    """Each seed's single-run directory; under an explicit hydra.run.dir, <dir>/seed<s>."""
-    choices, overrides = hydra_cfg.runtime.choices, list(hydra_cfg.overrides.task)
-    out = Path(hydra_cfg.runtime.output_dir)
-    if Path(rundir.run_dir_name(choices, overrides, cfg.seed, cfg.seeds)) == out:
-        return [Path(rundir.run_dir_name(choices, overrides, s)) for s in seeds]
-    return [out / f"seed{s}" for s in seeds]
 
 
 def _common_checkpoints(todo) -> set | None:

@@ -6,11 +6,11 @@ from __future__ import annotations
 import hashlib
 import os
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, List
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 
 # Overrides named in the path itself, and settings that cannot change a run's results
 # (how often it is saved, how it reports): neither goes into the hash or the identity.
@@ -103,3 +103,19 @@ def save_hydra_files(run_dir: Path, cfg: DictConfig, hydra_cfg, overrides) -> No
     hydra = OmegaConf.to_container(hydra_cfg, resolve=False)
     hydra.get("job", {}).pop("env_set", None)  # user-set environment variables may be secrets
     OmegaConf.save(OmegaConf.create({"hydra": hydra}), out / "hydra.yaml")
+
+
+def seed_list(cfg: DictConfig) -> List[int]:
+    """The seeds of ``seeds=K`` (seed .. seed+K-1) or of ``seeds=[a, b, ...]``."""
+    if isinstance(cfg.seeds, int):
+        return [int(cfg.seed) + i for i in range(int(cfg.seeds))]
+    return [int(s) for s in cfg.seeds]
+
+
+def seed_dirs(cfg, hydra_cfg, seeds) -> List[Path]:
+    """Each seed's single-run directory; under an explicit hydra.run.dir, <dir>/seed<s>."""
+    choices, overrides = hydra_cfg.runtime.choices, list(hydra_cfg.overrides.task)
+    out = Path(hydra_cfg.runtime.output_dir)
+    if Path(run_dir_name(choices, overrides, cfg.seed, cfg.seeds)) == out:
+        return [Path(run_dir_name(choices, overrides, s)) for s in seeds]
+    return [out / f"seed{s}" for s in seeds]

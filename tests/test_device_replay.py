@@ -10,7 +10,8 @@ from omegaconf import OmegaConf
 
 from discor_platform.__main__ import config_dir
 from discor_platform.config.schema import PERConfig, register
-from discor_platform.config.validate import ConfigError, validate
+from discor_platform.config.errors import ConfigError
+from discor_platform.config.validate import validate
 from discor_platform.logging.metadata import RunInfo
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.replay.ring import ReplayBuffer
@@ -178,7 +179,7 @@ def _compose(tmp_path, overrides):
                                        ("per_dqn", "pong"), ("discor_dqn", "pong")])
 def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatch, algo, env):
     """Every way a tensor's value reaches the host raises during the learning steps."""
-    from discor_platform.run import build_lane
+    from discor_platform.lane import build_lane
 
     if env == "pong":
         pytest.importorskip("ale_py", reason="the atari extra is not installed")

@@ -28,7 +28,7 @@ class ReportOnMultirunEnd(Callback):
         sweep_dir.mkdir(parents=True, exist_ok=True)
         dirs = [hc.runtime.output_dir]
         if config.get("seeds"):  # seeds=K: the job writes K run directories, not its output dir
-            from discor_platform.run_seeds import seed_dirs, seed_list
+            from discor_platform.rundir import seed_dirs, seed_list
 
             try:
                 dirs = seed_dirs(config, hc, seed_list(config))

@@ -14,7 +14,8 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
-from discor_platform.config.validate import ConfigError, _suggest, validate
+from discor_platform.config.errors import ConfigError, suggest
+from discor_platform.config.validate import validate
 
 # Hydra flags that take the next argument as a value.
 _FLAGS_WITH_VALUE = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
@@ -59,7 +60,7 @@ def _one_line(err: Exception) -> str:
     if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
         leaf = str(cause.full_key).rsplit(".", 1)[-1]
-        return f"unknown key '{cause.full_key}'{_suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
+        return f"unknown key '{cause.full_key}'{suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
     if isinstance(cause, OmegaConfBaseException):
         key = getattr(cause, "full_key", None)
         first = str(cause).splitlines()[0]
@@ -85,7 +86,7 @@ def _check_groups(parsed) -> None:
         values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [ov.get_value_element_as_str()]
         for v in values:
             if v not in options and v != "null":
-                raise ConfigError(f"unknown {key} '{v}'{_suggest(v, options)}; valid choices: {', '.join(options)}")
+                raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
 
 
 def _compositions(parsed) -> List[List[str]]:

@@ -2,39 +2,15 @@
 from __future__ import annotations
 
 import dataclasses
-import difflib
 
 from omegaconf import DictConfig, OmegaConf
+
+from discor_platform.config.errors import ConfigError, require_choice, suggest
 
 PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
 REPLAY_DEVICES = ("auto", "host", "device")  # replay/device.py
 WANDB_MODES = ("offline", "online", "disabled")  # wandb.init(mode=...)
 DEVICE_REPLAY_WEIGHTINGS = ("uniform", "per", "discor")
-
-
-class ConfigError(Exception):
-    """A bad configuration. The message is one line that names the valid choices."""
-
-
-def _suggest(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
-def require_module(module: str, env_name: str, what: str, extra: str) -> None:
-    """An env suite's library must be installed (an extra) before anything is built."""
-    import importlib.util
-
-    if importlib.util.find_spec(module) is None:
-        raise ConfigError(f"env={env_name} needs {what}: pip install 'discor_platform[{extra}]'")
-
-
-def require_choice(key: str, value, choices, what: str) -> None:
-    """``value`` must be one of ``choices``; the error names them (and the closest one)."""
-    choices = list(choices)
-    if value not in choices:
-        raise ConfigError(f"{key}={value!r} is not {what}{_suggest(str(value), choices)}; "
-                          f"valid choices: {', '.join(choices)}")
 
 
 def check_known_keys(node: DictConfig, path: str = "") -> None:
@@ -47,7 +23,7 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
         full = f"{path}.{key}" if path else str(key)
         if key not in fields:
             raise ConfigError(
-                f"unknown key '{full}'{_suggest(str(key), fields)}; valid keys of "
+                f"unknown key '{full}'{suggest(str(key), fields)}; valid keys of "
                 f"{path or 'the top level'}: {', '.join(sorted(fields))}"
             )
         child = node._get_node(key)

@@ -10,7 +10,7 @@ from typing import List, Tuple
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 
 SUITES = ("classic", "mujoco", "metaworld", "metaworld_mt", "atari", "tabular")
 

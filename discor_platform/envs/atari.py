@@ -16,7 +16,7 @@ from typing import List
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import ConfigError, require_choice, require_module
+from discor_platform.config.errors import ConfigError, require_choice, require_module
 
 HAS_SUCCESS = False
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 
 HAS_SUCCESS = False
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import require_choice, require_module
+from discor_platform.config.errors import require_choice, require_module
 
 HAS_SUCCESS = True
 

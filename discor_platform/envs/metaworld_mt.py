@@ -17,7 +17,7 @@ from typing import Dict, List, Optional, Tuple
 
 import gymnasium as gym
 
-from discor_platform.config.validate import ConfigError, require_choice, require_module
+from discor_platform.config.errors import ConfigError, require_choice, require_module
 from discor_platform.envs.metaworld import SeededGoals
 
 HAS_SUCCESS = True

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from discor_platform.config.validate import ConfigError, require_module
+from discor_platform.config.errors import ConfigError, require_module
 
 HAS_SUCCESS = False
 IDS = ("HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Ant-v5")

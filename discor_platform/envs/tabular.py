@@ -7,7 +7,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 from discor_platform.tabular import MDP_NAMES, build_mdp
 
 HAS_SUCCESS = False

@@ -11,7 +11,7 @@ class WandbSink:
         try:
             import wandb
         except ImportError:
-            from discor_platform.config.validate import ConfigError
+            from discor_platform.config.errors import ConfigError
 
             raise ConfigError("logger=wandb needs wandb: pip install 'discor_platform[wandb]'") from None
         self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=cfg.wandb_mode,

@@ -18,7 +18,7 @@ from typing import Dict
 import numpy as np
 import torch
 
-from discor_platform.config.validate import ConfigError
+from discor_platform.config.errors import ConfigError
 from discor_platform.tabular.mdp import boltzmann, visitation
 
 MU_EPS, TAU_EPS = 1e-6, 1e-6

@@ -1,0 +1,31 @@
+"""The one error a bad configuration raises, and the checks every part of the package uses to
+raise it: one line that names the problem and the valid choices. Imports nothing of ours, so
+any module (envs, run directories, the results stage) may use it."""
+from __future__ import annotations
+
+import difflib
+
+
+class ConfigError(Exception):
+    """A bad configuration. The message is one line that names the valid choices."""
+
+
+def suggest(word: str, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def require_module(module: str, env_name: str, what: str, extra: str) -> None:
+    """An env suite's library must be installed (an extra) before anything is built."""
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ConfigError(f"env={env_name} needs {what}: pip install 'discor_platform[{extra}]'")
+
+
+def require_choice(key: str, value, choices, what: str) -> None:
+    """``value`` must be one of ``choices``; the error names them (and the closest one)."""
+    choices = list(choices)
+    if value not in choices:
+        raise ConfigError(f"{key}={value!r} is not {what}{suggest(str(value), choices)}; "
+                          f"valid choices: {', '.join(choices)}")

@@ -1,0 +1,180 @@
+"""One seed's training parts, built from its configuration: seeding, environments, agent,
+replay, weighting, evaluator, logs and checkpointer, handed over as a Lane (a Trainer and
+what must be closed). A single run and each seed of a fused group build theirs here."""
+from __future__ import annotations
+
+import random
+import uuid
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from discor_platform.agents import make_agent
+from discor_platform.checkpoint import Checkpointer
+from discor_platform.config.validate import device_replay_unsupported
+from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
+from discor_platform.evaluation.episodes import EpisodeEvaluator
+from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.logging.csv_sink import CSVSink
+from discor_platform.logging.metadata import RunInfo, now
+from discor_platform.replay.device import DeviceReplay
+from discor_platform.replay.device_frames import DeviceFrameReplay
+from discor_platform.replay.frames import FrameReplay
+from discor_platform.replay.nstep import NStepAdder
+from discor_platform.replay.ring import ReplayBuffer
+from discor_platform.sources.exact import ExactSource, ExactTable
+from discor_platform.sources.online import OnlineSource
+from discor_platform.trainer import Trainer
+from discor_platform.weighting import make_weighting
+
+
+def _device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def _seed_everything(cfg, n_threads: int) -> None:
+    random.seed(cfg.seed)
+    np.random.seed(cfg.seed % 2**32)
+    torch.manual_seed(cfg.seed)
+    if n_threads:
+        torch.set_num_threads(n_threads)
+    set_determinism(bool(cfg.deterministic))
+
+
+def set_determinism(deterministic: bool) -> None:
+    """torch's deterministic algorithms (config ``deterministic``), as every run sets them."""
+    torch.use_deterministic_algorithms(deterministic)
+    # Deterministic mode also fills every new tensor with NaN, to make reads of uninitialised
+    # memory reproducible: one extra pass over each intermediate (5-15% of an update here).
+    # Nothing here reads memory it did not write, so the results are the same without it.
+    torch.utils.deterministic.fill_uninitialized_memory = False
+
+
+def _replay_on_device(cfg, device: torch.device, replay) -> bool:
+    """replay_device: device, or auto on a CUDA learner when the run's replay can move there.
+    auto leaves Atari's frame replay on the host: its device copy takes as much GPU memory as
+    the frames (~7 GB per 1M transitions), so that is asked for with replay_device=device."""
+    if cfg.replay_device == "auto":
+        return device.type == "cuda" and device_replay_unsupported(cfg) is None and not isinstance(replay, FrameReplay)
+    return cfg.replay_device == "device"
+
+
+def _make_replay(algo, spec, dtype):
+    action_shape = () if spec.action_type == "discrete" else (spec.action_dim,)
+    action_dtype = np.int64 if spec.action_type == "discrete" else np.float32
+    if dtype == np.uint8 and len(spec.obs_shape) == 3:  # stacked frames: each frame stored once
+        return FrameReplay(algo.replay_size, spec.obs_shape, action_shape, action_dtype, algo.frame_slack)
+    return ReplayBuffer(algo.replay_size, spec.obs_shape, action_shape, action_dtype, dtype,
+                        n_tasks=spec.num_tasks, task_balanced=algo.task_balanced)
+
+
+class Lane:
+    """One run's parts, built as a single run builds them: a Trainer and what must be closed."""
+
+    def __init__(self, run_dir: Path, info: RunInfo, trainer: Trainer, closers):
+        self.run_dir, self.info, self.trainer, self.closers = run_dir, info, trainer, closers
+
+    def restore(self, restored) -> None:
+        """Load a checkpoint (step, state), or start over without rows of a lost attempt."""
+        t = self.trainer
+        if restored is not None:
+            step, state = restored
+            t.eval_log.truncate_after(step)
+            # A checkpoint with a pending window was followed by that window's partial row
+            # (a stop signal): drop it too, the resumed run logs the whole window.
+            pending = bool(state.get("metrics")) or bool(state.get("episodes_finished"))
+            t.train_log.truncate_after(step - 1 if pending else step)
+            t.load_state_dict(state)
+            print(f"discor_platform: resuming {self.run_dir} from step {step}")
+        else:  # a kill before the first checkpoint
+            t.eval_log.truncate_after(-1)
+            t.train_log.truncate_after(-1)
+
+    def close(self) -> None:
+        for close in self.closers:
+            close()
+
+    def finished(self) -> None:
+        t = self.trainer
+        self.info.update(status="finished", end_time=now(), step=t.step, updates=t.updates)
+        print(f"discor_platform: finished {self.run_dir} (step {t.step}, last eval return {t.last_eval_return:.2f})")
+
+
+def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_threads: int,
+               wandb_reinit=None) -> Lane:
+    _seed_everything(cfg, n_threads)  # before the networks: a run's initialisation is a function of its seed
+    info.update(torch_threads=torch.get_num_threads())
+    device = _device(cfg.device)
+    exact = cfg.trainer.source == "exact"
+    prepare_env(cfg.env, cfg.seed, run_dir)
+    envs = None if exact else make_train_vector(cfg.env, cfg.seed)
+    probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
+    spec = spec_of(cfg.env, probe)
+    mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
+    agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision, cfg.compile)
+    rng = np.random.default_rng([cfg.seed, 0xDA7A])
+    if exact:
+        replay, source = ExactTable(mdp), ExactSource()
+    else:
+        replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
+        if _replay_on_device(cfg, device, replay):
+            mirror = DeviceFrameReplay if isinstance(replay, FrameReplay) else DeviceReplay
+            replay = mirror(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
+        source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
+                              cfg.trainer.warmup_steps)
+    weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)
+    eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)
+    if mdp is not None:
+        evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
+                                     cfg.env.mc_eval_episodes, eval_env, cfg.seed, *_error_probes(weighting, mdp))
+    else:
+        probe = _mc_probe(agent, weighting, device) if cfg.trainer.mc_value_error else None
+        evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, probe, cfg.algo.gamma)
+    checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
+    eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
+
+    sinks = []
+    if cfg.logger.wandb:
+        from discor_platform.logging.wandb_sink import WandbSink
+
+        run_id = info.data.get("wandb_run_id") or uuid.uuid4().hex[:12]
+        info.update(wandb_run_id=run_id)
+        name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
+        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name,
+                               reinit=wandb_reinit))
+    trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
+                      sinks, device)
+    trainer.heartbeat = lambda: info.update(heartbeat=now())
+    closers = [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
+    if exact:
+        closers.append(probe.close)
+    return Lane(run_dir, info, trainer, closers)
+
+
+def _error_probes(weighting, mdp):
+    """(error_table, weights_tv) for the tabular evaluator: DisCor's Delta as a table over
+    the MDP (exact mode's recursion, or sampled mode's error network), else None."""
+    if hasattr(weighting, "error_estimate"):
+        return weighting.error_estimate, getattr(weighting, "weights_tv_oracle", None)
+    if hasattr(weighting, "error_table"):
+        return (lambda: weighting.error_table(mdp.features)), None
+    return None, None
+
+
+def _mc_probe(agent, weighting, device):
+    """Q (and DisCor's Delta) at evaluation (s, a), for the Monte-Carlo error check."""
+    error_values = getattr(weighting, "error_values", None)
+
+    def probe(obs: np.ndarray, actions: np.ndarray):
+        obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=device)
+        act_t = torch.as_tensor(actions, device=device)
+        with torch.no_grad():
+            q = agent.critic_values(obs_t, act_t).double().cpu().numpy()
+            delta = None if error_values is None else error_values(obs_t, act_t).double().cpu().numpy()
+        return q, delta
+
+    return probe

@@ -1,0 +1,63 @@
+"""A run directory's life around training: may this configuration run there (check), make
+it a run directory (open), and record in run.json how training ended when it did not finish.
+Between check and open the caller holds the directory's lock (run_lock.py) and checks again."""
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import traceback
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from discor_platform import rundir
+from discor_platform.logging.metadata import RunInfo, now
+from discor_platform.storage import StorageError, remove_quietly
+from discor_platform.trainer import RunInterrupted
+
+
+def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo | None:
+    """May ``cfg`` run in ``run_dir``? Its RunInfo, or None when the run already finished
+    (said unless ``say`` is false). Writes nothing: a refusal leaves every directory as it was."""
+    info = RunInfo(run_dir / "run.json")
+    if info.data:
+        rundir.check_same_config(run_dir, cfg)
+        if info.data.get("status") == "finished":
+            if say:
+                print(f"discor_platform: run already finished, nothing to do: {run_dir}")
+            return None
+    else:
+        rundir.check_foreign(run_dir)
+    return info
+
+
+def open_run_dir(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, overrides) -> None:
+    remove_quietly(run_dir / "run.json.tmp")  # left by an update that failed (a full disk)
+    if not info.data:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        rundir.save_hydra_files(run_dir, cfg, hydra_cfg, overrides)
+    info.start(cfg, dict(hydra_cfg.runtime.choices))
+
+
+@contextlib.contextmanager
+def record_outcome(infos, run_dirs):
+    """Record in each run.json how the runs ended when they did not finish."""
+    try:
+        yield
+    except RunInterrupted as stop:
+        for info, run_dir in zip(infos, run_dirs):
+            info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})
+            print(f"discor_platform: {stop}; checkpoint saved, re-run the same command to resume: {run_dir}",
+                  file=sys.stderr)
+        raise
+    except BaseException as err:
+        # A real failure (not a stop signal): recorded, and not retried by any launcher.
+        if not isinstance(err, KeyboardInterrupt):
+            for info in infos:
+                try:
+                    info.update(status="failed", error=f"{type(err).__name__}: {err}",
+                                traceback=traceback.format_exc(limit=20), end_time=now())
+                except StorageError:  # the disk that failed the run: run.json stays as it was, whole
+                    pass
+        raise
