@@ -30,6 +30,15 @@ def test_run_dir_at_a_file_or_under_proc_is_one_line_and_writes_nothing(workdir)
     assert sorted(p.name for p in workdir.iterdir()) == before
 
 
+@pytest.mark.parametrize("override, needles", [
+    ("hydra/launcher=kubernetes", ["unknown hydra/launcher 'kubernetes'", "local_parallel", "slurm"]),
+    ("hydra/job_logging=stdoutt", ["did you mean 'stdout'?"]),
+])
+def test_an_unknown_hydra_group_option_is_one_line_and_writes_nothing(workdir, override, needles):
+    _refused(cli(TINY + [override], workdir, check=False), *needles)
+    assert list(workdir.iterdir()) == []
+
+
 def test_run_dir_on_a_read_only_file_system_is_one_line(workdir, tmp_path):
     mnt = tmp_path / "ro"
     mnt.mkdir()

@@ -73,6 +73,10 @@ def _one_line(err: Exception) -> str:
 APPENDED_GROUPS = ("debug", "variant")
 
 
+# Hydra's own groups a user picks from (its plugins add options): a typo there is a traceback.
+HYDRA_GROUPS = ("hydra/launcher", "hydra/sweeper", "hydra/job_logging", "hydra/hydra_logging")
+
+
 def _check_groups(parsed) -> None:
     groups = user_groups()
     for ov in parsed:
@@ -115,6 +119,11 @@ def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
     launcher without its extra, a run directory that cannot be made."""
     for o in overrides:
         key, _, value = o.lstrip("+~").partition("=")
+        if key in HYDRA_GROUPS:
+            options = group_options(key)
+            for v in value.split(","):  # a sweep over launchers is no sweep Hydra runs, but say so
+                if v not in options:
+                    raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
         if key == "hydra/launcher":
             launcher = Path(config_dir) / "hydra" / "launcher" / f"{value}.yaml"
             slurm = value == "slurm" or (launcher.is_file() and "discor_slurm" in launcher.read_text())
@@ -148,9 +157,9 @@ def unwritable(path: Path) -> str | None:
 
 def precheck(argv: List[str], config_dir: str) -> None:
     overrides = overrides_of(argv)
-    _check_hydra_overrides([o for o in overrides if o.lstrip("+~").startswith("hydra")], config_dir)
     task_overrides = [o for o in overrides if not o.lstrip("+~").startswith("hydra")]
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
+        _check_hydra_overrides([o for o in overrides if o.lstrip("+~").startswith("hydra")], config_dir)
         try:
             parsed = OverridesParser.create().parse_overrides(task_overrides)
         except OverrideParseException as err:

@@ -1,0 +1,240 @@
+"""The hostile-user survey behind the README's reliability claims, re-measured in one command:
+
+  bad inputs   each command below must exit non-zero with one error line and no traceback,
+               before any compute, leaving its working directory empty
+  kill/resume  a run SIGKILLed (or SIGTERMed) at a random point after its first checkpoint,
+               then re-run, must end with the eval.csv and train.csv of an uninterrupted run
+  disk full    a run on a 3 MB tmpfs fails in one line, leaves no temporary file and a valid
+               run.json, and resumes identical once space is freed (needs root for mount)
+  damaged runs the report lists every damaged run directory with its reason and still writes
+
+python benchmarks/robustness_survey.py [--kills 10] [--terms 3]   (~10 min on 2 cores)
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["experiment=smoke", "trainer.progress_bar=false", "threads=1"]
+RESUME_ARGS = TINY + ["trainer.total_steps=1200", "trainer.eval_every=300", "trainer.checkpoint_every=100",
+                      "trainer.warmup_steps=100", "trainer.eval_episodes=2", "env.num_envs=2",
+                      "env.reward_noise_std=0.5", "seed=7"]
+
+# (kind, overrides): every one is a mistake a user can make; {file} and {foreign} are paths
+# the survey makes (an existing file, a directory that is not a run directory).
+BAD_INPUTS = [
+    ("unknown option", ["algo=sacc"]), ("unknown option", ["env=halfcheeta"]),
+    ("unknown option", ["experiment=nope"]), ("unknown option", ["algo/weighting=prio"]),
+    ("unknown option", ["trainer=fast"]), ("unknown option", ["logger=tensorboard"]),
+    ("unknown option", ["hydra/launcher=kubernetes"]), ("unknown option", ["+debug=nope"]),
+    ("unknown option", ["-m", "algo=sac,sacc"]), ("unknown option", ["-m", "env=pendulum,pendulumm"]),
+    ("unknown key", ["trainer.total_step=5"]), ("unknown key", ["algo.lrr=1"]), ("unknown key", ["+foo=1"]),
+    ("unknown key", ["env.seedd=1"]), ("unknown key", ["algo=discor_sac", "algo.weighting.tau_int=1"]),
+    ("unknown key", ["+trainer.x=1"]), ("unknown key", ["logger.wandb_modes=offline"]),
+    ("unknown key", ["seedz=3"]),
+    ("type", ["trainer.total_steps=abc"]), ("type", ["seed=abc"]), ("type", ["algo.batch_size=1.5"]),
+    ("type", ["algo.gamma=high"]), ("type", ["trainer.eval_every=[1]"]), ("type", ["threads=two"]),
+    ("type", ["algo.hidden_sizes=abc"]), ("type", ["compile=maybe"]), ("type", ["deterministic=maybe"]),
+    ("type", ["env.num_envs=1.5"]),
+    ("range", ["trainer.total_steps=-5"]), ("range", ["algo.gamma=1.5"]), ("range", ["algo.gamma=-0.1"]),
+    ("range", ["algo.batch_size=0"]), ("range", ["algo.actor_lr=-1"]), ("range", ["algo.tau=2"]),
+    ("range", ["trainer.eval_every=0"]), ("range", ["trainer.eval_episodes=0"]),
+    ("range", ["trainer.checkpoint_every=0"]), ("range", ["trainer.keep_checkpoints=0"]),
+    ("range", ["trainer.log_every=0"]), ("range", ["env.num_envs=0"]), ("range", ["env.reward_noise_std=-1"]),
+    ("range", ["algo.replay_size=0"]), ("range", ["algo.n_step=0"]), ("range", ["threads=-1"]),
+    ("range", ["trainer.warmup_steps=-1"]), ("range", ["trainer.updates_per_step=-1"]),
+    ("range", ["algo=per_sac", "algo.weighting.alpha=-1"]), ("range", ["algo=per_sac", "algo.weighting.beta0=2"]),
+    ("range", ["algo=per_sac", "algo.weighting.eps=0"]), ("range", ["algo=discor_sac", "algo.weighting.tau_init=0"]),
+    ("range", ["algo=discor_sac", "algo.weighting.tau_rate=2"]),
+    ("choice", ["algo=discor_sac", "algo.weighting.output=exp"]),
+    ("choice", ["algo=discor_sac", "algo.weighting.next_actions=both"]),
+    ("choice", ["precision=fp16"]), ("choice", ["replay_device=gpu"]),
+    ("choice", ["logger=wandb", "logger.wandb_mode=bogus"]),
+    ("incompatible", ["env=pendulum", "algo=dqn"]), ("incompatible", ["env=cartpole", "algo=sac"]),
+    ("incompatible", ["env=pendulum", "algo=fqi"]), ("incompatible", ["env=cliffwalk", "algo=fqi"]),
+    ("incompatible", ["algo=sac", "algo/weighting=onpolicy"]), ("incompatible", ["algo=sac", "algo/weighting=discor_oracle"]),
+    ("incompatible", ["env=mt10", "algo=dqn"]), ("incompatible", ["env=cliffwalk", "algo=fqi", "trainer=exact", "seeds=2"]),
+    ("incompatible", ["env=cliffwalk", "algo=dqn", "trainer=exact"]),
+    ("device", ["device=tpu"]), ("device", ["device=cuda"]), ("device", ["device=cuda:5"]), ("device", ["device=mps"]),
+    ("seed", ["seed=-1"]), ("seed", ["seeds=-2"]), ("seed", ["seeds=[-1,2]"]), ("seed", ["seeds=[1,1]"]),
+    ("seed", ["seeds=[a]"]), ("seed", ["seeds=abc"]),
+    ("path", ["hydra.run.dir={file}"]), ("path", ["hydra.run.dir=/proc/discor_run"]),
+    ("path", ["hydra.run.dir={foreign}"]), ("path", ["hydra.run.dir={file}/below"]),
+    ("path", ["-m", "hydra.sweep.dir={file}"]),
+]
+
+
+def _cli(args, cwd, timeout=600):
+    env = dict(os.environ, WANDB_MODE="offline", WANDB_SILENT="true")
+    return subprocess.run([sys.executable, "-m", "discor_platform", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def bad_inputs():
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "a_file").write_text("not a directory\n")
+        foreign = tmp / "foreign"
+        foreign.mkdir()
+        (foreign / "thesis.tex").write_text("mine\n")
+        for i, (kind, args) in enumerate(BAD_INPUTS):
+            cwd = tmp / f"case{i}"
+            cwd.mkdir()
+            args = [a.format(file=tmp / "a_file", foreign=foreign) for a in TINY + args]
+            t0 = time.time()
+            out = _cli(args, cwd)
+            lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+            left = sorted(p.name for p in cwd.iterdir())
+            problems = []
+            if out.returncode == 0:
+                problems.append("accepted")
+            if "Traceback" in out.stderr + out.stdout:
+                problems.append("traceback")
+            if len(lines) != 1:
+                problems.append(f"{len(lines)} stderr lines")
+            if left:
+                problems.append(f"wrote {left}")
+            if foreign.joinpath("thesis.tex").read_text() != "mine\n" or len(list(foreign.iterdir())) != 1:
+                problems.append("touched the foreign directory")
+            rows.append((kind, " ".join(args[len(TINY):]), problems, lines[-1] if lines else "", time.time() - t0))
+    return rows
+
+
+def _train_rows(run_dir: Path):
+    with open(run_dir / "train.csv") as f:
+        return [{k: v for k, v in r.items() if not k.endswith("_per_s")} for r in csv.DictReader(f)]
+
+
+def _run_dir(cwd: Path) -> Path:
+    (found,) = [p.parent for p in cwd.rglob("run.json")]
+    return found
+
+
+def _interrupted_matches(reference: Path, sig: int, delay: float, cwd: Path) -> bool:
+    env = dict(os.environ, WANDB_MODE="offline")
+    proc = subprocess.Popen([sys.executable, "-m", "discor_platform", *RESUME_ARGS], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not list(cwd.rglob("checkpoints/step_*/COMPLETE")):
+        if proc.poll() is not None or time.time() - t0 > 300:
+            raise RuntimeError("the run ended before its first checkpoint")
+        time.sleep(0.05)
+    time.sleep(delay)
+    if proc.poll() is not None:
+        raise RuntimeError("the run ended before the signal: make it longer")
+    proc.send_signal(sig)
+    proc.communicate(timeout=300)
+    out = _cli(RESUME_ARGS, cwd)
+    run = _run_dir(cwd)
+    return (out.returncode == 0 and (run / "eval.csv").read_text() == (reference / "eval.csv").read_text()
+            and _train_rows(run) == _train_rows(reference))
+
+
+def kill_resume(kills: int, terms: int, rng: random.Random):
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "ref").mkdir()
+        _cli(RESUME_ARGS, tmp / "ref").check_returncode()
+        reference = _run_dir(tmp / "ref")
+        results = {"SIGKILL": [], "SIGTERM": []}
+        for i, (name, sig) in enumerate([("SIGKILL", signal.SIGKILL)] * kills + [("SIGTERM", signal.SIGTERM)] * terms):
+            cwd = tmp / f"run{i}"
+            cwd.mkdir()
+            results[name].append(_interrupted_matches(reference, sig, rng.uniform(0.0, 2.0), cwd))
+        return results
+
+
+def disk_full():
+    with tempfile.TemporaryDirectory() as tmp:
+        disk = Path(tmp) / "disk"
+        disk.mkdir()
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(disk)], capture_output=True).returncode:
+            return "not measured (mounting a tmpfs needs root)"
+        try:
+            args = TINY + ["trainer.total_steps=1200", "trainer.checkpoint_every=200", "seed=3",
+                           f"hydra.run.dir={disk}/run"]
+            ref = Path(tmp) / "ref"
+            ref.mkdir()
+            _cli(TINY + ["trainer.total_steps=1200", "trainer.checkpoint_every=200", "seed=3",
+                         f"hydra.run.dir={ref}/run"], ref).check_returncode()
+            full = _cli(args, tmp)
+            err = [ln for ln in full.stderr.splitlines() if ln.strip()]
+            info = json.loads((disk / "run" / "run.json").read_text())
+            temporaries = [str(p.relative_to(disk)) for p in disk.rglob("*") if ".tmp" in p.name]
+            subprocess.run(["mount", "-o", "remount,size=256m", str(disk)], check=True)
+            again = _cli(args, tmp)
+            same = (again.returncode == 0 and (disk / "run" / "eval.csv").read_text()
+                    == (ref / "run" / "eval.csv").read_text())
+            return (f"exit {full.returncode}, {len(err)} error line ({err[-1] if err else ''!r}), "
+                    f"no traceback: {'Traceback' not in full.stderr}, run.json {info.get('status')!r}, "
+                    f"temporaries left {temporaries or 'none'}; after freeing space: resumed identical {same}")
+        finally:
+            subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def damaged_runs():
+    """Six runs, five damaged in different ways; the report must list the five and keep one."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        args = TINY + ["trainer.total_steps=200", "trainer.eval_every=100", "-m", "seed=0,1,2,3,4,5"]
+        _cli(args, tmp).check_returncode()
+        runs = sorted(p.parent for p in tmp.rglob("run.json") if "sweeps" not in str(p))
+        header = (runs[1] / "eval.csv").read_text().splitlines()[0]
+        (runs[1] / "eval.csv").write_text(header + "\n")                       # killed before its first row
+        with open(runs[2] / "eval.csv", "a") as f:
+            f.write("garbage,line,@@@\n")                                      # a garbage row
+        (runs[3] / "run.json").unlink()                                        # no run.json
+        (runs[4] / "run.json").write_text('{"status": "runn')                  # a torn run.json
+        (runs[5] / ".hydra" / "config.yaml").unlink()                          # no saved config
+        out = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp / "results" / "runs"),
+                              "--out", str(tmp / "report")], capture_output=True, text=True)
+        summary = (tmp / "report" / "summary.md").read_text() if (tmp / "report" / "summary.md").is_file() else ""
+        listed = sum(str(r.name) in summary and str(r.parent.name) in summary for r in runs[1:])
+        return (f"report exit {out.returncode}, traceback {'Traceback' in out.stderr}, "
+                f"damaged runs listed {listed}/5, good run reported {'seed0' in summary}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--kills", type=int, default=10)
+    parser.add_argument("--terms", type=int, default=3)
+    parser.add_argument("--only", choices=["inputs", "resume", "disk", "report"])
+    parser.add_argument("--seed", type=int, default=0)
+    a = parser.parse_args()
+    os.chdir(ROOT)
+    if a.only in (None, "inputs"):
+        rows = bad_inputs()
+        kinds = sorted({r[0] for r in rows})
+        print("| kind | refused cleanly / tried |\n|---|---|")
+        for k in kinds:
+            mine = [r for r in rows if r[0] == k]
+            print(f"| {k} | {sum(not r[2] for r in mine)} / {len(mine)} |")
+        print(f"| all | {sum(not r[2] for r in rows)} / {len(rows)} |")
+        for kind, args, problems, last, _ in rows:
+            if problems:
+                print(f"  NOT CLEAN ({kind}) {args}: {', '.join(problems)}; last line: {last[:200]}")
+        print(f"slowest refusal {max(r[4] for r in rows):.1f} s, median "
+              f"{sorted(r[4] for r in rows)[len(rows) // 2]:.1f} s")
+    if a.only in (None, "resume"):
+        res = kill_resume(a.kills, a.terms, random.Random(a.seed))
+        for name, ok in res.items():
+            print(f"{name} at a random point, re-run: {sum(ok)} / {len(ok)} identical")
+    if a.only in (None, "disk"):
+        print("disk full:", disk_full())
+    if a.only in (None, "report"):
+        print("damaged runs:", damaged_runs())
+
+
+if __name__ == "__main__":
+    main()
