@@ -54,10 +54,11 @@ def _lane(cfg, seed: int, precision: str, compile_: bool, device_replay: bool = 
     return agent, weighting, replay, rng
 
 
-def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: bool = False):
+def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: bool = False, overrides=()):
     """A step function doing one learning step (of all seeds when seeds > 1)."""
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        cfg = compose("config", overrides=[f"algo={algo}", "env=halfcheetah", "algo.replay_size=100000"])
+        cfg = compose("config", overrides=[f"algo={algo}", "env=halfcheetah", "algo.replay_size=100000",
+                                           *overrides])
     bs = cfg.algo.batch_size
     if seeds == 1:
         agent, weighting, replay, rng = _lane(cfg, 0, precision, compile_, device_replay)

@@ -1,9 +1,6 @@
-"""How many torch threads a run uses. On a small CPU this decides speed more than anything
-else: torch's OpenMP threads spin while they wait, so two runs spinning 2 threads each on 2
-cores slowed each other to 10-30 SAC updates/s here (~150 alone), and a 2-thread run beside a
-1-thread one fell to 5-14 while the other kept 80-105 (benchmarks/busy_cores.py). Hence: a
-run takes the cores others leave free when it starts, and (Governor) follows the load while
-it trains."""
+"""How many torch threads a run uses: the cores others leave free when it starts, and
+(Governor) following the load while it trains, because torch's threads spin while they wait
+and oversubscribed runs slow each other many times over (benchmarks/README.md, busy_cores.py)."""
 from __future__ import annotations
 
 import os

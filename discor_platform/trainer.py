@@ -44,8 +44,7 @@ class Trainer:
     def __init__(self, cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log,
                  rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
         self.cfg, self.t = cfg, cfg.trainer
-        # What the loop reads every env step or update, as plain numbers (an OmegaConf read
-        # is ~8 us, a nested one ~17 us: ~10 per step were ~4% of a small DQN step).
+        # Read every env step or update: plain numbers, not OmegaConf reads (benchmarks/README.md).
         t = self.t
         self.batch_size, self.total_steps = int(cfg.algo.batch_size), int(t.total_steps)
         self.warmup_steps, self.updates_per_step = int(t.warmup_steps), float(t.updates_per_step)

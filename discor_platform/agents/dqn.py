@@ -50,8 +50,7 @@ class DQN:
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
         self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
         self.temperature = float(cfg.soft_temperature)
-        # Hyper-parameters read every env step or update, as plain numbers: an OmegaConf
-        # attribute read costs ~8 us, ~10 of them ~4% of a small DQN step.
+        # Read every env step or update: plain numbers, not OmegaConf reads (benchmarks/README.md).
         self.eps_start, self.eps_end = float(cfg.eps_start), float(cfg.eps_end)
         self.eps_decay_steps = int(cfg.eps_decay_steps)
         self.eval_eps, self.double, self.huber = float(cfg.eval_eps), bool(cfg.double), bool(cfg.huber)

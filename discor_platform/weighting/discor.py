@@ -43,7 +43,7 @@ class DisCor:
         self.optimizer = FlatOptimizer(self.error_model, lr=cfg.lr or agent.q_lr)
         self.tau = torch.full((agent.n_critics,), float(cfg.tau_init), device=device)
         self.output = _OUTPUT[cfg.output]
-        # read every update: plain values, not OmegaConf reads (~8 us each)
+        # Read every update: plain values, not OmegaConf reads (benchmarks/README.md).
         self.uniform_warmup_updates = int(cfg.uniform_warmup_updates)
         self.use_online_error_model, self.fixed_tau = bool(cfg.use_online_error_model), bool(cfg.fixed_tau)
         self.power_discount, self.tau_rate = cfg.nstep_discount == "power", float(cfg.tau_rate)
