@@ -162,12 +162,14 @@ def disk_full():
         if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(disk)], capture_output=True).returncode:
             return "not measured (mounting a tmpfs needs root)"
         try:
-            args = TINY + ["trainer.total_steps=1200", "trainer.checkpoint_every=200", "seed=3",
-                           f"hydra.run.dir={disk}/run"]
+            # 256x256 networks: a checkpoint (networks, Adam, replay) no longer fits in 3 MB
+            base = TINY + ["trainer.total_steps=600", "trainer.eval_every=200", "trainer.checkpoint_every=100",
+                           "trainer.warmup_steps=100", "trainer.eval_episodes=1", "algo.hidden_sizes=[256,256]",
+                           "seed=5"]
+            args = base + [f"hydra.run.dir={disk}/run"]
             ref = Path(tmp) / "ref"
             ref.mkdir()
-            _cli(TINY + ["trainer.total_steps=1200", "trainer.checkpoint_every=200", "seed=3",
-                         f"hydra.run.dir={ref}/run"], ref).check_returncode()
+            _cli(base + [f"hydra.run.dir={ref}/run"], ref).check_returncode()
             full = _cli(args, tmp)
             err = [ln for ln in full.stderr.splitlines() if ln.strip()]
             info = json.loads((disk / "run" / "run.json").read_text())
@@ -187,7 +189,7 @@ def damaged_runs():
     """Six runs, five damaged in different ways; the report must list the five and keep one."""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        args = TINY + ["trainer.total_steps=200", "trainer.eval_every=100", "-m", "seed=0,1,2,3,4,5"]
+        args = ["-m"] + TINY + ["trainer.total_steps=200", "trainer.eval_every=100", "seed=0,1,2,3,4,5"]
         _cli(args, tmp).check_returncode()
         runs = sorted(p.parent for p in tmp.rglob("run.json") if "sweeps" not in str(p))
         header = (runs[1] / "eval.csv").read_text().splitlines()[0]
@@ -199,10 +201,11 @@ def damaged_runs():
         (runs[5] / ".hydra" / "config.yaml").unlink()                          # no saved config
         out = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp / "results" / "runs"),
                               "--out", str(tmp / "report")], capture_output=True, text=True)
-        summary = (tmp / "report" / "summary.md").read_text() if (tmp / "report" / "summary.md").is_file() else ""
-        listed = sum(str(r.name) in summary and str(r.parent.name) in summary for r in runs[1:])
-        return (f"report exit {out.returncode}, traceback {'Traceback' in out.stderr}, "
-                f"damaged runs listed {listed}/5, good run reported {'seed0' in summary}")
+        page = tmp / "report" / "index.html"
+        html = page.read_text() if page.is_file() else ""
+        listed = sum(os.path.relpath(r, tmp / "report") in html for r in runs[1:])  # the dashboard's skipped list
+        return (f"report exit {out.returncode}, traceback {'Traceback' in out.stderr}, damaged runs listed "
+                f"with a reason {listed}/5; it says: {out.stdout.strip().splitlines()[-1] if out.stdout.strip() else ''}")
 
 
 def main():

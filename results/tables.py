@@ -81,6 +81,14 @@ def main() -> None:
         for metric in ("return_mean", "mc_q_abs_error", "mc_delta_mean", "mc_delta_covers_frac", "mc_delta_spearman"):
             out += [f"## quickstart (Pendulum, 6000 steps): final {metric}", "",
                     per_env_table("quickstart", metric, mean_over_envs=False), ""]
+    if (HERE / "gym_noisy" / "evaluations.csv.gz").is_file():
+        for metric, reduce, what in (
+                ("return_mean", "last", "final clean-reward evaluation return (100k steps)"),
+                ("return_mean", "mean", "clean-reward evaluation return, mean over the 11 evaluations (0-100k)"),
+                ("mc_q_abs_error", "last", "final mean |Q - G| (Monte-Carlo check)"),
+                ("mc_delta_covers_frac", "last", "final fraction with Delta >= |Q - G|")):
+            out += [f"## gym_noisy (Fig. 15, r + N(0, 1)): {what}", "",
+                    per_env_table("gym_noisy", metric, mean_over_envs=False, reduce=reduce), ""]
     if (HERE / "tabular_tree" / "solve.md").is_file():
         out += ["## tabular_tree (Theorem 2.1): FQI iterations until solved", "",
                 (HERE / "tabular_tree" / "solve.md").read_text(), ""]
