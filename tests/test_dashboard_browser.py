@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from test_report import make_run
+from conftest import make_run
 from discor_platform.report import report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -161,7 +161,7 @@ import random  # noqa: E402
 import time  # noqa: E402
 
 from conftest import TINY, cli, run_dirs  # noqa: E402
-from test_resume import _assert_same_tree, _final, _start, _train_rows, _wait_for_checkpoint  # noqa: E402
+from conftest import _assert_same_tree, _final, _start, _train_rows, _wait_for_checkpoint  # noqa: E402
 
 SEEDS_ARGS = TINY + ["algo=discor_sac", "trainer.total_steps=900", "trainer.eval_every=300",
                      "trainer.checkpoint_every=100", "trainer.warmup_steps=100", "trainer.eval_episodes=2",

@@ -1,6 +1,6 @@
 """The results record keeps each run's small files, without this machine's paths."""
 from discor_platform.analysis.record import record
-from test_report import make_run
+from conftest import make_run
 
 
 def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):

@@ -1,33 +1,15 @@
 """The results pipeline on synthetic runs: statistics by hand, robustness, escaping, and the
 end-to-end path sweep -> report -> dashboard."""
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-from conftest import TINY, cli
+from conftest import TINY, cli, make_run
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis.collect import collect, tidy_eval
 from discor_platform.report import report
-
-
-def make_run(root: Path, env="pendulum", algo="sac", seed=0, values=(0.0, 1.0), steps=None, status="finished",
-             lr=3e-4, suite="classic", success=None, episodes=5):
-    d = root / env / f"{algo}-{lr}" / f"seed{seed}"
-    (d / ".hydra").mkdir(parents=True)
-    cfg = {"seed": seed, "device": "cpu", "threads": 0, "deterministic": True, "experiment": "synthetic",
-           "algo": {"name": algo.replace("discor_", "").replace("per_", ""), "critic_lr": lr,
-                    "weighting": {"name": "discor" if "discor" in algo else "uniform"}},
-           "env": {"name": env, "suite": suite}, "trainer": {"total_steps": 100}, "logger": {"name": "csv"}}
-    (d / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
-    (d / "run.json").write_text(json.dumps({"status": status, "env": env, "algo": algo, "seed": seed}))
-    steps = steps or list(range(0, 10 * len(values), 10))
-    pd.DataFrame({"step": steps, "task": env, "episodes": episodes, "return_mean": values, "return_std": 0.0,
-                  "success_rate": "" if success is None else success}).to_csv(d / "eval.csv", index=False)
-    return d
 
 
 def test_seed_statistics_by_hand(tmp_path):

@@ -6,7 +6,7 @@ import pandas as pd
 
 from discor_platform.analysis.collect import collect
 from discor_platform.report import report
-from test_report import make_run
+from conftest import make_run
 
 
 def test_header_only_garbage_rows_and_missing_run_json_are_listed(tmp_path):

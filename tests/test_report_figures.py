@@ -6,7 +6,7 @@ import yaml
 
 from discor_platform.analysis.style import Style, colours, short_labels, x_unit
 from discor_platform.report import report
-from test_report import make_run
+from conftest import make_run
 
 
 def test_short_labels_keep_what_differs_and_drop_the_shared_algo():

@@ -1,48 +1,21 @@
 """Determinism and exact resume: a run killed at any point and re-run ends with the same
 metrics and parameters as one never killed (CPU, same seed)."""
-import csv
 import os
 import random
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
-import torch
 
-from conftest import TINY, cli, run_dirs
+from conftest import (TINY, _assert_same_tree, _final, _reference_and_killed, _start, _train_rows,  # noqa: F401
+                      _wait_for_checkpoint, cli, run_dirs)
 from discor_platform import rundir
-from discor_platform.checkpoint import Checkpointer
 
 ARGS = TINY + ["trainer.total_steps=1200", "trainer.eval_every=300", "trainer.checkpoint_every=100",
                "trainer.warmup_steps=100", "trainer.eval_episodes=2", "env.num_envs=2",
                "env.reward_noise_std=0.5", "seed=7"]
-
-
-def _final(run_dir: Path):
-    step, state = Checkpointer(run_dir / "checkpoints", 1).load_latest()
-    return step, state
-
-
-def _assert_same_tree(a, b, path="agent"):
-    if isinstance(a, torch.Tensor):
-        assert torch.equal(a, b), path
-    elif isinstance(a, dict):
-        assert a.keys() == b.keys(), path
-        for k in a:
-            _assert_same_tree(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, (list, tuple)):
-        for i, (x, y) in enumerate(zip(a, b)):
-            _assert_same_tree(x, y, f"{path}[{i}]")
-    else:
-        assert a == b, path
-
-
-def _train_rows(run_dir: Path):
-    with open(run_dir / "train.csv") as f:
-        return [{k: v for k, v in r.items() if not k.endswith("_per_s")} for r in csv.DictReader(f)]
 
 
 @pytest.fixture(scope="module")
@@ -51,23 +24,6 @@ def reference(tmp_path_factory):
     cli(ARGS, cwd)
     (run_dir,) = run_dirs(cwd)
     return run_dir
-
-
-def _start(cwd, args=ARGS):
-    env = dict(os.environ, WANDB_MODE="offline")
-    return subprocess.Popen([sys.executable, "-m", "discor_platform", *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def _wait_for_checkpoint(cwd, proc, timeout=120):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        if list(Path(cwd).rglob("checkpoints/step_*/COMPLETE")):
-            return
-        if proc.poll() is not None:
-            raise AssertionError(f"run ended before its first checkpoint: {proc.communicate()}")
-        time.sleep(0.05)
-    raise AssertionError("no checkpoint appeared")
 
 
 def test_same_seed_same_eval_csv(reference, tmp_path):
@@ -79,7 +35,7 @@ def test_same_seed_same_eval_csv(reference, tmp_path):
 
 @pytest.mark.parametrize("attempt", [0, 1])
 def test_sigkill_at_a_random_point_then_resume_is_exact(reference, tmp_path, attempt):
-    proc = _start(tmp_path)
+    proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
     delay = random.uniform(0.0, 2.0)
     time.sleep(delay)
@@ -99,7 +55,7 @@ def test_sigkill_at_a_random_point_then_resume_is_exact(reference, tmp_path, att
 
 
 def test_sigterm_checkpoints_and_resumes(reference, tmp_path):
-    proc = _start(tmp_path)
+    proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
@@ -160,29 +116,6 @@ def test_a_run_saved_before_newer_config_keys_still_resumes(reference, tmp_path)
     assert proc.returncode == 2 and "(precision: 'fp32' -> 'bf16')" in proc.stderr
 
 
-def _reference_and_killed(tmp_path, args, max_delay):
-    """An uninterrupted run and one SIGKILLed at a random point after its first
-    checkpoint, then resumed; returns their run directories."""
-    ref_cwd, cwd = tmp_path / "ref", tmp_path / "killed"
-    ref_cwd.mkdir(), cwd.mkdir()
-    # The reference runs beside the killed run (one torch thread each: the 2 cores).
-    assert any(a == "threads=1" for a in args) or "+debug=smoke" in args, "resume tests run with threads=1"
-    ref_proc = _start(ref_cwd, args)
-    proc = _start(cwd, args)
-    _wait_for_checkpoint(cwd, proc)
-    time.sleep(random.uniform(0.0, max_delay))
-    assert proc.poll() is None, "the run ended before the kill: make it longer"
-    proc.kill()
-    proc.communicate()
-    assert "resuming" in cli(args, cwd).stdout
-    out, err = ref_proc.communicate(timeout=600)
-    assert ref_proc.returncode == 0, err[-3000:]
-    (ref,), (run,) = run_dirs(ref_cwd), run_dirs(cwd)
-    assert (run / "eval.csv").read_text() == (ref / "eval.csv").read_text()
-    assert _train_rows(run) == _train_rows(ref)
-    return ref, run
-
-
 def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):
     """MetaWorld state (goal, objects, time limit) is rebuilt by replaying the episode."""
     pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
@@ -214,7 +147,7 @@ def test_weighting_state_resumes_exactly(tmp_path, args):
 
 @pytest.mark.parametrize("damage", ["garbage,line,@@@\n", "90"])
 def test_a_damaged_log_line_is_dropped_on_resume_and_the_run_ends_identical(reference, tmp_path, damage):
-    proc = _start(tmp_path)
+    proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
     proc.kill()
     proc.communicate()

@@ -4,7 +4,7 @@ import json
 import time
 
 from conftest import TINY, cli, run_dirs
-from test_resume import _start, _wait_for_checkpoint
+from conftest import _start, _wait_for_checkpoint
 
 LONG = TINY + ["trainer.total_steps=100000", "trainer.checkpoint_every=100"]
 

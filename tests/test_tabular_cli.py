@@ -12,7 +12,7 @@ from conftest import cli, run_dirs
 from discor_platform.__main__ import config_dir
 from discor_platform.config.schema import register
 from discor_platform.config.validate import validate
-from test_resume import _assert_same_tree, _final, _reference_and_killed
+from conftest import _assert_same_tree, _final, _reference_and_killed
 
 register()
 FAST = ["trainer.progress_bar=false", "threads=1"]

@@ -12,7 +12,7 @@ import torch
 
 from conftest import cli, run_dirs
 from discor_platform import threads
-from test_resume import _start, _wait_for_checkpoint
+from conftest import _start, _wait_for_checkpoint
 
 
 def test_busy_cores_sums_each_cpus_busy_fraction():
@@ -182,7 +182,7 @@ def test_mlp_agents_compute_the_same_bits_with_1_or_2_threads(tmp_path, args):
     sizes where torch and MKL do split the work over threads)."""
     if threads.cores() < 2:
         pytest.skip("needs 2 cores")
-    from test_resume import _assert_same_tree, _final
+    from conftest import _assert_same_tree, _final
 
     common = AUTO + args + ["algo.hidden_sizes=[256,256]", "algo.batch_size=256", "trainer.eval_episodes=1",
                             "trainer.eval_every=100000", "trainer.checkpoint_every=100000"]
