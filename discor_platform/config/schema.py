@@ -6,21 +6,28 @@ registered in Hydra's ConfigStore by :func:`register`. Every knob is documented 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, List, Optional
+from typing import Any, ClassVar, List, Optional, Tuple
 
 from omegaconf import MISSING
 
 
 @dataclass
 class WeightingConfig:
-    """The training distribution: how batches are drawn and weighted."""
+    """The training distribution: how batches are drawn and weighted. The ClassVars say what
+    it needs and supports (config/validate.py reads them; they are not config keys)."""
     name: str = MISSING
+    needs_model: ClassVar[bool] = False   # defined through a tabular MDP's exact model (Q*, d^pi)
+    sources: ClassVar[Tuple[str, ...]] = ("exact", "online")  # trainer.source it may run with
+    on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
+    fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused
 
 
 @dataclass
 class UniformWeightingConfig(WeightingConfig):
     """Standard replay: uniform sampling, every weight 1/B."""
     name: str = "uniform"
+    on_device: ClassVar[bool] = True
+    fusable: ClassVar[bool] = True
 
 
 @dataclass
@@ -29,6 +36,8 @@ class PERConfig(WeightingConfig):
     (algo=fqi) it is Fu et al.'s PER-like weighting instead: w proportional to |f - y| over
     all (s, a), exponent 1, no importance correction; these fields are then unused."""
     name: str = "per"
+    on_device: ClassVar[bool] = True
+    fusable: ClassVar[bool] = True
     alpha: float = 0.6            # priority = (|delta| + eps)^alpha
     beta0: float = 0.4            # importance-weight exponent at the start
     anneal_beta: bool = True      # beta0 -> 1 linearly; false keeps beta = beta0 (Dopamine)
@@ -43,6 +52,8 @@ class PERConfig(WeightingConfig):
 class DisCorConfig(WeightingConfig):
     """DisCor (Kumar et al. 2020, Algorithm 3): weights exp(-gamma (1-d) Delta_bar(s', a') / tau)."""
     name: str = "discor"
+    on_device: ClassVar[bool] = True
+    fusable: ClassVar[bool] = True
     tau_init: float = 10.0
     # EMA rate of tau towards the batch mean of Delta(s, a); the paper uses the
     # target-update rate, 0.005.
@@ -72,6 +83,9 @@ class DisCorOracleConfig(DisCorConfig):
     """DisCor with the true error |Q_k - Q*| in place of Delta_k (tabular only: needs Q*).
     Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
     name: str = "discor_oracle"
+    needs_model: ClassVar[bool] = True
+    on_device: ClassVar[bool] = False
+    fusable: ClassVar[bool] = False
 
 
 @dataclass
@@ -79,6 +93,7 @@ class OnPolicyConfig(WeightingConfig):
     """Tabular: d^{pi_k}, the T-step visitation of the current Boltzmann policy (exact mode:
     over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
     name: str = "onpolicy"
+    needs_model: ClassVar[bool] = True
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
 
 
@@ -87,12 +102,16 @@ class UniformSAConfig(WeightingConfig):
     """Tabular sampled mode: Unif(s, a), batch weights 1 / mu(s, a) (the buffer's empirical
     distribution). In exact mode Unif(s, a) is ``uniform``."""
     name: str = "uniform_sa"
+    needs_model: ClassVar[bool] = True
+    sources: ClassVar[Tuple[str, ...]] = ("online",)
 
 
 @dataclass
 class ReplayMixtureConfig(WeightingConfig):
     """Tabular exact mode: the mean of all past on-policy visitations (an infinite replay)."""
     name: str = "replay"
+    needs_model: ClassVar[bool] = True
+    sources: ClassVar[Tuple[str, ...]] = ("exact",)
     window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
     states_only: bool = False
 
@@ -100,6 +119,9 @@ class ReplayMixtureConfig(WeightingConfig):
 @dataclass
 class AlgoConfig:
     name: str = MISSING
+    # What the agent supports (config/validate.py reads them; not config keys).
+    action_types: ClassVar[Tuple[str, ...]] = ()  # the action spaces it can act in
+    fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
     gamma: float = 0.99
     batch_size: int = 256
     # Hidden layer widths shared by the actor and the critics.
@@ -120,6 +142,8 @@ class AlgoConfig:
 @dataclass
 class SACConfig(AlgoConfig):
     name: str = "sac"
+    action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
+    fusable: ClassVar[bool] = True
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
@@ -138,6 +162,8 @@ class SACConfig(AlgoConfig):
 class DQNConfig(AlgoConfig):
     """DQN with the Dopamine Nature-DQN defaults (an MLP for vector observations)."""
     name: str = "dqn"
+    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
+    fusable: ClassVar[bool] = True
     batch_size: int = 32
     hidden_sizes: List[int] = field(default_factory=lambda: [512])
     # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
@@ -173,6 +199,7 @@ class FQIConfig(AlgoConfig):
     """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact;
     trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
     name: str = "fqi"
+    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     gamma: float = 0.95
     batch_size: int = 1           # unused: every (s, a) is in each fit
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])

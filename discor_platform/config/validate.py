@@ -6,11 +6,11 @@ import dataclasses
 from omegaconf import DictConfig, OmegaConf
 
 from discor_platform.config.errors import ConfigError, require_choice, suggest
+from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS
 
 PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
 REPLAY_DEVICES = ("auto", "host", "device")  # replay/device.py
 WANDB_MODES = ("offline", "online", "disabled")  # wandb.init(mode=...)
-DEVICE_REPLAY_WEIGHTINGS = ("uniform", "per", "discor")
 
 
 def check_known_keys(node: DictConfig, path: str = "") -> None:
@@ -114,12 +114,17 @@ def check_weighting(w) -> None:
         _require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
 
 
-# Which action spaces each algorithm can act in.
-ALGO_ACTION_TYPES = {"sac": ("continuous",), "dqn": ("discrete",), "fqi": ("discrete",)}
-# Distributions defined through a tabular MDP's exact model: where each may run.
-EXACT_ONLY_WEIGHTINGS = ("replay",)
-SAMPLED_ONLY_WEIGHTINGS = ("uniform_sa",)
-MODEL_WEIGHTINGS = ("onpolicy", "discor_oracle", "replay", "uniform_sa")
+# What each algorithm and distribution supports is said beside its schema (config/schema.py's
+# ClassVars); these lists are read from there.
+EXACT_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("exact",))
+SAMPLED_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("online",))
+DEVICE_REPLAY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.on_device)
+FUSED_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.fusable)
+
+
+def _schema(node):
+    """The structured-config class of a composed node (its yaml names it)."""
+    return OmegaConf.get_type(node)
 
 
 def check_sources(cfg: DictConfig) -> None:
@@ -133,14 +138,15 @@ def check_sources(cfg: DictConfig) -> None:
         _require(algo == "fqi" and source == "exact",
                  "exact mode is algo=fqi with trainer=exact (both); for sampled mode on a tabular env use "
                  "algo=dqn|per_dqn|discor_dqn with the default trainer")
-    if w.name in MODEL_WEIGHTINGS:
+    caps = _schema(w)
+    if caps.needs_model:
         _require(tabular, f"algo/weighting={w.name} needs the exact model of a tabular MDP (Q*, d^pi or state "
                           f"counts), but env={env.name} has none; valid choices here: uniform, per, discor")
-    if w.name in EXACT_ONLY_WEIGHTINGS:
+    if "online" not in caps.sources:
         _require(source == "exact", f"algo/weighting={w.name} (a mixture of past on-policy visitations) is "
                                     "exact mode only (algo=fqi trainer=exact); in sampled mode the replay buffer "
                                     "is algo/weighting=uniform")
-    if w.name in SAMPLED_ONLY_WEIGHTINGS:
+    if "exact" not in caps.sources:
         _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
                                      "algo/weighting=uniform")
     if w.name == "onpolicy" and source == "online":
@@ -158,9 +164,9 @@ def _tabular_envs():
 
 def check_compatible(cfg: DictConfig) -> None:
     algo, env = cfg.algo.name, cfg.env
-    allowed = ALGO_ACTION_TYPES.get(algo, ())
+    allowed = _schema(cfg.algo).action_types
     if env.action_type not in allowed:
-        fits = sorted(k for k, v in ALGO_ACTION_TYPES.items() if env.action_type in v)
+        fits = sorted(k for k, c in ALGO_SCHEMAS.items() if env.action_type in c.action_types)
         raise ConfigError(
             f"algo={algo} needs a {' or '.join(allowed)} action space but env={env.name} is "
             f"{env.action_type}; algorithms for {env.action_type} actions: {', '.join(fits) or 'none yet'}"
@@ -181,7 +187,7 @@ def device_replay_unsupported(cfg: DictConfig) -> str | None:
     """Why this run's replay cannot live on the learner's device (None: it can)."""
     if cfg.trainer.source == "exact":
         return "exact mode (trainer=exact) has no replay buffer"
-    if cfg.algo.weighting.name not in DEVICE_REPLAY_WEIGHTINGS:
+    if not _schema(cfg.algo.weighting).on_device:
         return (f"algo.weighting={cfg.algo.weighting.name} samples on the host; on the device: "
                 f"{', '.join(DEVICE_REPLAY_WEIGHTINGS)}")
     return None
@@ -191,9 +197,6 @@ def check_replay_device(cfg: DictConfig) -> None:
     if cfg.replay_device == "device":
         why = device_replay_unsupported(cfg)
         _require(why is None, f"replay_device=device: {why}; valid choices here: auto, host")
-
-
-FUSED_WEIGHTINGS = ("uniform", "per", "discor")
 
 
 def check_seeds(cfg: DictConfig) -> None:
@@ -211,10 +214,10 @@ def check_seeds(cfg: DictConfig) -> None:
         _require(all(s >= 0 for s in seeds), f"seeds={list(seeds)}: every seed must be >= 0")
         _require(len(set(seeds)) == len(seeds), f"seeds={list(seeds)} repeats a seed")
     algo = cfg.algo
-    _require(algo.name in ("sac", "dqn"),
+    _require(_schema(algo).fusable,
              f"seeds= trains several seeds in one process for the SAC and DQN agents; "
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
-    _require(algo.weighting.name in FUSED_WEIGHTINGS,
+    _require(_schema(algo.weighting).fusable,
              f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")
 
 

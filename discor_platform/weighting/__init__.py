@@ -13,8 +13,7 @@ import math
 from typing import Dict
 
 import torch
-
-from discor_platform.config.validate import MODEL_WEIGHTINGS
+from omegaconf import OmegaConf
 
 
 def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact: bool = False):
@@ -23,7 +22,7 @@ def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact
         from discor_platform.weighting.exact import make_exact_weighting
 
         return make_exact_weighting(cfg, agent, mdp, device)
-    if cfg.name in MODEL_WEIGHTINGS:  # validation leaves only the sampled-mode ones here
+    if getattr(OmegaConf.get_type(cfg), "needs_model", False):  # validation leaves only the sampled-mode ones here
         from discor_platform.weighting.tabular_sampled import TabularSampled
 
         return TabularSampled(cfg, agent, mdp, replay, device)
