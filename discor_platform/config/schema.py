@@ -1,4 +1,5 @@
-"""Structured config schemas: the yaml files under conf/ hold values, these hold types.
+"""Structured config schemas: the yaml files under conf/ hold values, these hold types
+(the training distributions' in weighting_schema.py).
 
 Each yaml names its schema in its defaults list (e.g. ``- sac_schema``); the schemas are
 registered in Hydra's ConfigStore by :func:`register`. Every knob is documented here once.
@@ -10,110 +11,9 @@ from typing import Any, ClassVar, List, Optional, Tuple
 
 from omegaconf import MISSING
 
-
-@dataclass
-class WeightingConfig:
-    """The training distribution: how batches are drawn and weighted. The ClassVars say what
-    it needs and supports (config/validate.py reads them; they are not config keys)."""
-    name: str = MISSING
-    needs_model: ClassVar[bool] = False   # defined through a tabular MDP's exact model (Q*, d^pi)
-    sources: ClassVar[Tuple[str, ...]] = ("exact", "online")  # trainer.source it may run with
-    on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
-    fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused
-
-
-@dataclass
-class UniformWeightingConfig(WeightingConfig):
-    """Standard replay: uniform sampling, every weight 1/B."""
-    name: str = "uniform"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
-
-
-@dataclass
-class PERConfig(WeightingConfig):
-    """Prioritized replay (Schaul et al. 2015), proportional variant. In tabular exact mode
-    (algo=fqi) it is Fu et al.'s PER-like weighting instead: w proportional to |f - y| over
-    all (s, a), exponent 1, no importance correction; these fields are then unused."""
-    name: str = "per"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
-    alpha: float = 0.6            # priority = (|delta| + eps)^alpha
-    beta0: float = 0.4            # importance-weight exponent at the start
-    anneal_beta: bool = True      # beta0 -> 1 linearly; false keeps beta = beta0 (Dopamine)
-    # Env steps over which beta reaches 1; None: the whole run (trainer.total_steps).
-    beta_anneal_steps: Optional[int] = None
-    eps: float = 1e-6
-    # Twin critics: one priority from the mean (or max) of their |delta|.
-    critic_reduce: str = "mean"
-
-
-@dataclass
-class DisCorConfig(WeightingConfig):
-    """DisCor (Kumar et al. 2020, Algorithm 3): weights exp(-gamma (1-d) Delta_bar(s', a') / tau)."""
-    name: str = "discor"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
-    tau_init: float = 10.0
-    # EMA rate of tau towards the batch mean of Delta(s, a); the paper uses the
-    # target-update rate, 0.005.
-    tau_rate: float = 0.005
-    fixed_tau: bool = False       # ablation: keep tau = tau_init (the paper: worse)
-    use_online_error_model: bool = False  # ablation: Delta instead of Delta_bar in the weights
-    uniform_warmup_updates: int = 0       # uniform weights for the first N learning steps
-    output: str = "linear"        # linear | softplus | relu: the error model's output transform
-    # None: the Q-function's learning rate (App. H.2).
-    lr: Optional[float] = None
-    # With n-step returns, bootstrap the error with gamma^n (power) or plain gamma.
-    nstep_discount: str = "power"
-    # Tabular exact mode only: the base distribution b that the weights re-weight. uniform:
-    # Unif(s, a), App. F.1's "provided with all transitions in the replay buffer and simply
-    # chooses a weighting on them"; replay: Algorithm 1's buffer mu, here the mean of all
-    # past d^{pi_j} (exact mode's `replay`). The paper does not settle it (tabular.md s. 7).
-    exact_base: str = "uniform"
-    # SAC: the next actions a' ~ pi(.|s') at which Delta_bar(s', a') enters the weights and the
-    # error target. shared: the critic target's own a' serves both (the paper's E_{a'~pi}; one
-    # actor pass and one B-row Delta_bar pass); independent: two fresh samples a'', a''' besides
-    # it (what the public ports do). DQN takes pi(.|s') exactly, so both read the same there.
-    next_actions: str = "independent"
-
-
-@dataclass
-class DisCorOracleConfig(DisCorConfig):
-    """DisCor with the true error |Q_k - Q*| in place of Delta_k (tabular only: needs Q*).
-    Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
-    name: str = "discor_oracle"
-    needs_model: ClassVar[bool] = True
-    on_device: ClassVar[bool] = False
-    fusable: ClassVar[bool] = False
-
-
-@dataclass
-class OnPolicyConfig(WeightingConfig):
-    """Tabular: d^{pi_k}, the T-step visitation of the current Boltzmann policy (exact mode:
-    over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
-    name: str = "onpolicy"
-    needs_model: ClassVar[bool] = True
-    states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
-
-
-@dataclass
-class UniformSAConfig(WeightingConfig):
-    """Tabular sampled mode: Unif(s, a), batch weights 1 / mu(s, a) (the buffer's empirical
-    distribution). In exact mode Unif(s, a) is ``uniform``."""
-    name: str = "uniform_sa"
-    needs_model: ClassVar[bool] = True
-    sources: ClassVar[Tuple[str, ...]] = ("online",)
-
-
-@dataclass
-class ReplayMixtureConfig(WeightingConfig):
-    """Tabular exact mode: the mean of all past on-policy visitations (an infinite replay)."""
-    name: str = "replay"
-    needs_model: ClassVar[bool] = True
-    sources: ClassVar[Tuple[str, ...]] = ("exact",)
-    window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
-    states_only: bool = False
+from discor_platform.config.weighting_schema import (  # noqa: F401  (re-exported: one place to import from)
+    WEIGHTING_SCHEMAS, DisCorConfig, DisCorOracleConfig, OnPolicyConfig, PERConfig, ReplayMixtureConfig,
+    UniformSAConfig, UniformWeightingConfig, WeightingConfig)
 
 
 @dataclass
@@ -325,9 +225,7 @@ class RunConfig:
 
 
 ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig, "fqi": FQIConfig}
-WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig,
-                     "discor_oracle": DisCorOracleConfig, "onpolicy": OnPolicyConfig,
-                     "replay": ReplayMixtureConfig, "uniform_sa": UniformSAConfig}
+
 
 
 def register() -> None:
