@@ -134,3 +134,23 @@ def test_named_algos_equal_base_algo_with_weighting(algo, base, weighting):
         named = compose("config", overrides=[f"algo={algo}"]).algo
         combined = compose("config", overrides=[f"algo={base}", f"algo/weighting={weighting}"]).algo
     assert named == combined and named.weighting.name == weighting
+
+
+def test_a_discor_run_saved_before_next_actions_existed_resumes_as_independent(tmp_path):
+    """The key is new; every run made before it drew two samples, i.e. `independent`."""
+    import yaml
+    from omegaconf import OmegaConf
+
+    from discor_platform import rundir
+    from discor_platform.config.errors import ConfigError
+
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        cfg = compose("config", overrides=["algo=discor_sac"])
+        shared = compose("config", overrides=["algo=discor_sac", "algo.weighting.next_actions=shared"])
+    saved = yaml.safe_load(OmegaConf.to_yaml(cfg, resolve=True))
+    del saved["algo"]["weighting"]["next_actions"]
+    (tmp_path / ".hydra").mkdir()
+    (tmp_path / ".hydra" / "config.yaml").write_text(yaml.safe_dump(saved))
+    rundir.check_same_config(tmp_path, cfg)  # the same configuration: no error
+    with pytest.raises(ConfigError, match="next_actions: 'independent' -> 'shared'"):
+        rundir.check_same_config(tmp_path, shared)
