@@ -10,8 +10,8 @@ a'' and a3 are next actions proposed by the agent: for SAC one policy sample a' 
 which the critic target then bootstraps from too (``next_actions=shared``), or two samples of
 their own (``independent``); for discrete actions (``next_action_distribution``) the policy
 pi(.|s') itself, and then Delta_bar(s', a'') = Delta_bar(s', a3) = sum_a' pi(a'|s')
-Delta_bar(s', a') exactly (the paper's E_{a'~pi}; greedy pi is one-hot). The agent also supplies the error model's
-architecture; nothing here knows which agent it serves.
+Delta_bar(s', a') exactly (the paper's E_{a'~pi}; greedy pi is one-hot). The agent also
+supplies the error model's architecture; nothing here knows which agent it serves.
 """
 from __future__ import annotations
 
