@@ -159,3 +159,22 @@ def test_extra_eval_columns_are_plotted_without_special_cases(tmp_path):
     s = pd.read_csv(out / "summary_normalized_return.csv")
     assert s[(s.env == "grid") & (s.config == "discor_dqn")]["mean"].item() == pytest.approx(0.6)
     assert "value_error" in pd.read_csv(out / "evaluations.csv").columns
+
+
+def test_rliable_intervals_are_the_same_every_time_whatever_numpy_global_rng_holds():
+    """rliable draws bootstrap indices from numpy's global RNG; the report's figures must not
+    depend on what ran before (the committed records regenerate byte for byte)."""
+    rng = np.random.default_rng(0)
+    m = {"discor_sac": rng.normal(size=(4, 3)), "sac": rng.normal(size=(4, 3))}
+    first = agg.rliable_aggregates(m)
+    np.random.seed(123)
+    np.random.random(17)  # someone else's draws
+    before = np.random.get_state()[1].copy()
+    second = agg.rliable_aggregates(m)
+    assert (np.random.get_state()[1] == before).all()  # the caller's global stream is left as it was
+    assert first[2] is not None  # (point, interval) of the probability of improvement
+    for a, b in zip([first[0], first[1], *first[2]], [second[0], second[1], *second[2]]):
+        assert a.keys() == b.keys()
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k])
+    assert "discor_sac,sac" in first[2][0]

@@ -3,6 +3,7 @@ averaged inside a run): means with percentile-bootstrap CIs, IQM, and rliable's
 stratified-bootstrap aggregates across tasks."""
 from __future__ import annotations
 
+import contextlib
 from typing import Dict, Optional
 
 import numpy as np
@@ -141,14 +142,36 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_re
     from rliable import metrics
 
     fn = lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])  # noqa: E731
-    point, interval = rly.get_interval_estimates(matrices, fn, reps=reps, random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    with seeded_global_rng():
+        point, interval = rly.get_interval_estimates(matrices, fn, reps=reps,
+                                                     random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    with seeded_global_rng():
+        poi = _probability_of_improvement(matrices, poi_reps)
+    return point, interval, poi
+
+
+@contextlib.contextmanager
+def seeded_global_rng(seed: int = BOOTSTRAP_SEED):
+    """rliable draws its bootstrap indices from numpy's global RNG (its random_state reaches only
+    arch): seed it for one estimate and restore it after, so a figure is the same every time."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
+def _probability_of_improvement(matrices, poi_reps: int):
+    from rliable import library as rly
+    from rliable import metrics
+
     pairs = {}
     for a in (k for k in matrices if "discor" in k and "oracle" not in k):
         for b in matrices:
             if b != a:
                 pairs[f"{a},{b}"] = (matrices[a], matrices[b])
-    poi = None
-    if pairs and len(pairs) <= MAX_POI_PAIRS:
-        poi = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=poi_reps,
-                                         random_state=np.random.RandomState(BOOTSTRAP_SEED))
-    return point, interval, poi
+    if not pairs or len(pairs) > MAX_POI_PAIRS:
+        return None
+    return rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=poi_reps,
+                                      random_state=np.random.RandomState(BOOTSTRAP_SEED))

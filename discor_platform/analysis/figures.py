@@ -15,6 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from discor_platform.analysis.aggregate import seeded_global_rng  # noqa: E402
+
 
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", text)[:80]
@@ -113,7 +115,8 @@ def performance_profiles(matrices, out: Path, colors=None) -> str:
     from rliable import plot_utils
 
     taus = np.linspace(0.0, 1.0, 41)
-    profiles, cis = rly.create_performance_profile(matrices, taus)
+    with seeded_global_rng():  # its CI bands are a bootstrap too
+        profiles, cis = rly.create_performance_profile(matrices, taus)
     fig, ax = plt.subplots(figsize=(5, 3.5))
     plot_utils.plot_performance_profiles(profiles, taus, performance_profile_cis=cis, ax=ax, colors=colors,
                                          xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$")
