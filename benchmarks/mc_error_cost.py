@@ -15,10 +15,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from discor_platform.__main__ import config_dir
-from discor_platform.config.schema import register
-
 from discor_platform.agents.sac import SAC
-from discor_platform.config.schema import DisCorConfig, SACConfig
+from discor_platform.config.schema import DisCorConfig, SACConfig, register
 from discor_platform.envs import make_env, spec_of
 from discor_platform.evaluation.episodes import EpisodeEvaluator
 from discor_platform.lane import _mc_probe

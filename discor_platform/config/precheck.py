@@ -77,6 +77,12 @@ APPENDED_GROUPS = ("debug", "variant")
 HYDRA_GROUPS = ("hydra/launcher", "hydra/sweeper", "hydra/job_logging", "hydra/hydra_logging")
 
 
+def _require_options(key: str, values, options, null_ok: bool = True) -> None:
+    for v in values:
+        if v not in options and not (null_ok and v == "null"):
+            raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
+
+
 def _check_groups(parsed) -> None:
     groups = user_groups()
     for ov in parsed:
@@ -88,9 +94,7 @@ def _check_groups(parsed) -> None:
                               f"(valid choices: {', '.join(group_options(key))})")
         options = group_options(key)
         values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [ov.get_value_element_as_str()]
-        for v in values:
-            if v not in options and v != "null":
-                raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
+        _require_options(key, values, options)
 
 
 def _compositions(parsed) -> List[List[str]]:
@@ -120,10 +124,7 @@ def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
     for o in overrides:
         key, _, value = o.lstrip("+~").partition("=")
         if key in HYDRA_GROUPS:
-            options = group_options(key)
-            for v in value.split(","):  # a sweep over launchers is no sweep Hydra runs, but say so
-                if v not in options:
-                    raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
+            _require_options(key, value.split(","), group_options(key), null_ok=False)
         if key == "hydra/launcher":
             launcher = Path(config_dir) / "hydra" / "launcher" / f"{value}.yaml"
             slurm = value == "slurm" or (launcher.is_file() and "discor_slurm" in launcher.read_text())
