@@ -68,7 +68,7 @@ def identity(cfg) -> dict:
 # Keys added to the configuration after runs were made with it: a saved config without one
 # ran as this value does, so it may resume under it.
 ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto", "algo.weighting.exact_base": "uniform",
-               "algo.weighting.next_actions": "independent"}
+               "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero"}
 
 
 def check_same_config(run_dir: Path, cfg: DictConfig) -> None:

@@ -106,6 +106,30 @@ def test_discor_delta_recursion_by_hand():
     np.testing.assert_allclose(w.delta, next_error)
 
 
+def test_discor_started_from_the_true_initial_error_by_hand():
+    """delta_init=true_error: Delta_0 = |Q_0 - Q*| (Q* of the chain with gamma 0.5 by hand:
+    V*(2) = 1 + V*(2) / 2 = 2, so Q* = [[0.25, 0.5], [0.5, 1], [1, 2]]); then Algorithm 1's recursion."""
+    mdp, gamma = _chain(), 0.5
+    Q0 = np.array([[0, 1], [1, 0], [0, 1]], float)              # greedy pi_0: right, stay, right
+    agent = FixedAgent(Q0, gamma, 0.0)
+    w = _weighting("discor", agent, mdp, delta_init="true_error")
+    np.testing.assert_allclose(w.delta, [[0.25, 0.5], [0.5, 1], [1, 1]], atol=1e-7)
+    # sum_a' pi_0 Delta_0(s', a') = [0.5, 0.5, 1]; P of it: [[0.5, 0.5], [0.5, 1], [1, 1]]; times gamma:
+    next_error = np.array([[0.25, 0.25], [0.25, 0.5], [0.5, 0.5]])
+    expected = np.exp(-next_error / (next_error.mean() + 1e-6))
+    idx = np.arange(6)
+    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+    assert w.tau == pytest.approx(0.375, abs=1e-5)
+    # Delta_1 = |Q_1 - T Q_0| + gamma P^{pi_0} Delta_0, with a fit that is off by 1 at (0, 0) only:
+    target = Q0.ravel().copy()
+    fit = target.copy()
+    fit[0] += 1.0
+    w.observe(idx, None, {"q": torch.tensor(fit)[None], "target": torch.tensor(target)}, agent)
+    np.testing.assert_allclose(w.delta, next_error + np.array([[1, 0], [0, 0], [0, 0]]), atol=1e-7)
+    # the default (Algorithm 1) starts from zero; the oracle ignores the option
+    assert not _weighting("discor", agent, mdp).delta.any()
+
+
 def test_oracle_weights_by_an_independent_route():
     mdp = build_mdp("cliffwalk")
     gamma, alpha = 0.95, 0.1

@@ -108,6 +108,8 @@ def check_weighting(w) -> None:
                  f"algo.weighting.nstep_discount={w.nstep_discount!r}; valid choices: power, plain")
         _require(w.exact_base in ("uniform", "replay"),
                  f"algo.weighting.exact_base={w.exact_base!r}; valid choices: uniform, replay")
+        _require(w.delta_init in ("zero", "true_error"),
+                 f"algo.weighting.delta_init={w.delta_init!r}; valid choices: zero, true_error")
         _require(w.next_actions in ("shared", "independent"),
                  f"algo.weighting.next_actions={w.next_actions!r}; valid choices: shared, independent")
         _require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
@@ -154,6 +156,8 @@ def check_sources(cfg: DictConfig) -> None:
     if w.name == "discor" and source == "online":
         _require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (algo=fqi trainer=exact); "
                                             "online DisCor re-weights its replay batches")
+        _require(w.delta_init == "zero", "algo.weighting.delta_init=true_error is exact mode only (algo=fqi "
+                                         "trainer=exact): it needs Q*; online DisCor learns its error model")
 
 
 def _tabular_envs():

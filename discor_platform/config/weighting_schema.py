@@ -69,6 +69,9 @@ class DisCorConfig(WeightingConfig):
     # chooses a weighting on them"; replay: Algorithm 1's buffer mu, here the mean of all
     # past d^{pi_j} (exact mode's `replay`). The paper does not settle it (tabular.md s. 7).
     exact_base: str = "uniform"
+    # Tabular exact mode only: Delta_0. zero: Algorithm 1's Delta_0 = 0; true_error: the true
+    # initial error |Q_0 - Q*| (a diagnostic, it needs Q*): is Delta_0 = 0 what DisCor lacks?
+    delta_init: str = "zero"
     # SAC: the next actions a' ~ pi(.|s') at which Delta_bar(s', a') enters the weights and the
     # error target. shared: the critic target's own a' serves both (the paper's E_{a'~pi}; one
     # actor pass and one B-row Delta_bar pass); independent: two fresh samples a'', a''' besides

@@ -8,7 +8,8 @@
                  the current fit every few projection steps (Fu et al.'s robust_prioritized)
   discor         b(s, a) exp(-gamma [P^{pi_k} Delta_k](s, a) / tau_k), with the exact error
                  recursion Delta_{k+1} = |Q_{k+1} - T Q_k| + gamma P^{pi_k} Delta_k, Delta_0 = 0
-                 (DisCor Algorithm 1); b = Unif(s, a) or the replay mixture (exact_base)
+                 (DisCor Algorithm 1; delta_init=true_error starts from |Q_0 - Q*| instead);
+                 b = Unif(s, a) or the replay mixture (exact_base)
   discor_oracle  the same with Delta_k replaced by the true error |Q_k - Q*|
 tau_k is the mean of the exponent's argument under b (plus 1e-6), or tau_init when fixed_tau.
 """
@@ -112,11 +113,13 @@ class ExactDisCor(ExactWeighting):
     def __init__(self, cfg, agent, mdp, device, oracle: bool):
         super().__init__(cfg, agent, mdp, device)
         self.oracle = oracle
-        self.delta = np.zeros((mdp.n_states, mdp.n_actions))  # Delta_0 = 0
         self._next_error = None
         self.tau = float(cfg.tau_init)
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
-        self._base = np.full(self.delta.shape, 1.0 / self.delta.size)
+        self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
+        # Delta_0: Algorithm 1's zero, or the true initial error (a diagnostic; old configs lack the key)
+        start_true = getattr(cfg, "delta_init", "zero") == "true_error" and not oracle
+        self.delta = self._true_error() if start_true else np.zeros_like(self._base)
 
     def _true_error(self) -> np.ndarray:
         return np.abs(self.agent.q_table() - self.mdp.q_star(self.agent.gamma, self.agent.temperature))
