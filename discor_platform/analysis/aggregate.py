@@ -143,8 +143,7 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_re
 
     fn = lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])  # noqa: E731
     with seeded_global_rng():
-        point, interval = rly.get_interval_estimates(matrices, fn, reps=reps,
-                                                     random_state=np.random.RandomState(BOOTSTRAP_SEED))
+        point, interval = rly.get_interval_estimates(matrices, fn, reps=reps)
     with seeded_global_rng():
         poi = _probability_of_improvement(matrices, poi_reps)
     return point, interval, poi
@@ -153,7 +152,8 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_re
 @contextlib.contextmanager
 def seeded_global_rng(seed: int = BOOTSTRAP_SEED):
     """rliable draws its bootstrap indices from numpy's global RNG (its random_state reaches only
-    arch): seed it for one estimate and restore it after, so a figure is the same every time."""
+    arch, which deprecates it and draws nothing with it): seed it for one estimate and restore it
+    after, so a figure is the same every time."""
     saved = np.random.get_state()
     np.random.seed(seed)
     try:
@@ -173,5 +173,4 @@ def _probability_of_improvement(matrices, poi_reps: int):
                 pairs[f"{a},{b}"] = (matrices[a], matrices[b])
     if not pairs or len(pairs) > MAX_POI_PAIRS:
         return None
-    return rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=poi_reps,
-                                      random_state=np.random.RandomState(BOOTSTRAP_SEED))
+    return rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=poi_reps)
