@@ -40,6 +40,21 @@ def test_exact_mode_runs_in_the_generic_trainer(workdir):
     assert all(11 <= float(r["fit_steps"]) <= 300 for r in train)
 
 
+@pytest.mark.parametrize("weighting", ["uniform", "onpolicy", "discor_oracle"])
+def test_exact_weight_statistics_are_those_of_the_weights_used(workdir, weighting):
+    """train.csv's weight statistics describe the distribution over the table: exactly those of
+    equal weights for Unif(s, a), far from them for d^pi (cliffwalk's near-greedy policy visits
+    one path) and the oracle's (Q_0's error is larger on some (s, a) than on others)."""
+    cli(["env=cliffwalk", f"algo/weighting={weighting}", "trainer.total_steps=3"] + EXACT, workdir)
+    (run,) = run_dirs(workdir)
+    ess = [float(r["weight_ess"]) for r in _rows(run / "train.csv")]
+    assert len(ess) == 3
+    if weighting == "uniform":
+        assert ess == [1.0, 1.0, 1.0]
+    else:
+        assert all(e < 0.9 for e in ess), ess
+
+
 def test_exact_run_killed_at_a_random_point_resumes_exactly(tmp_path):
     args = ["env=grid16randomobs", "algo/weighting=replay", "trainer.total_steps=80",
             "trainer.checkpoint_every=7", "seed=4"] + EXACT

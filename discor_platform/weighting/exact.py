@@ -39,6 +39,7 @@ def _normalised(w: np.ndarray, device) -> torch.Tensor:
 class ExactWeighting(Uniform):
     """Every (s, a) is in the exact table; subclasses choose the weights. Stateless and
     learning nothing from TD errors unless a subclass says otherwise (as Uniform)."""
+    equal_weights = False  # the weights vary over (s, a): the trainer computes their statistics
 
     def __init__(self, cfg, agent, mdp, device):
         self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
@@ -51,6 +52,8 @@ class ExactWeighting(Uniform):
 
 
 class ExactUniform(ExactWeighting):
+    equal_weights = True
+
     def weights(self, idx, batch, agent) -> torch.Tensor:
         return _normalised(np.ones(len(idx)), self.device)
 
