@@ -31,7 +31,7 @@ def _job(cfg: DictConfig) -> None:
     from discor_platform.config.errors import ConfigError
     from discor_platform.run import run
     from discor_platform.storage import StorageError
-    from discor_platform.trainer import RunInterrupted
+    from discor_platform.loop import RunInterrupted
 
     try:
         run(cfg, HydraConfig.get())

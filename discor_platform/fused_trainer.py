@@ -13,7 +13,8 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from discor_platform.trainer import RunInterrupted, Trainer
+from discor_platform.loop import RunInterrupted
+from discor_platform.trainer import Trainer
 from discor_platform.weighting import weight_stats
 
 

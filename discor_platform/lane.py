@@ -1,6 +1,7 @@
 """One seed's training parts, built from its configuration: seeding, environments, agent,
-replay, weighting, evaluator, logs and checkpointer, handed over as a Lane (a Trainer and
-what must be closed). A single run and each seed of a fused group build theirs here."""
+replay, weighting, evaluator, logs and checkpointer, handed over as a Lane (its loop and
+what must be closed; exact mode's parts are exact_fqi.py's). A single run and each seed of
+a fused group build theirs here."""
 from __future__ import annotations
 
 import random
@@ -16,6 +17,7 @@ from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported
 from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
 from discor_platform.evaluation.episodes import EpisodeEvaluator
+from discor_platform.exact_fqi import build_exact
 from discor_platform.evaluation.tabular import TabularEvaluator
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
@@ -24,7 +26,6 @@ from discor_platform.replay.device_frames import DeviceFrameReplay
 from discor_platform.replay.frames import FrameReplay
 from discor_platform.replay.nstep import NStepAdder
 from discor_platform.replay.ring import ReplayBuffer
-from discor_platform.sources.exact import ExactSource, ExactTable
 from discor_platform.sources.online import OnlineSource
 from discor_platform.trainer import Trainer
 from discor_platform.weighting import make_weighting
@@ -73,9 +74,10 @@ def _make_replay(algo, spec, dtype):
 
 
 class Lane:
-    """One run's parts, built as a single run builds them: a Trainer and what must be closed."""
+    """One run's parts, built as a single run builds them: its loop (``trainer``: the online
+    Trainer or exact_fqi.ExactFQI) and what must be closed."""
 
-    def __init__(self, run_dir: Path, info: RunInfo, trainer: Trainer, closers):
+    def __init__(self, run_dir: Path, info: RunInfo, trainer, closers):
         self.run_dir, self.info, self.trainer, self.closers = run_dir, info, trainer, closers
 
     def restore(self, restored) -> None:
@@ -109,34 +111,46 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
     _seed_everything(cfg, n_threads)  # before the networks: a run's initialisation is a function of its seed
     info.update(torch_threads=torch.get_num_threads())
     device = _device(cfg.device)
-    exact = cfg.trainer.source == "exact"
+    outputs = lambda: _outputs(cfg, run_dir, info, choices, wandb_reinit)  # noqa: E731
+    if cfg.trainer.source == "exact":
+        loop, closers = build_exact(cfg, run_dir, info, choices, device, outputs)
+    else:
+        loop, closers = _build_online(cfg, run_dir, device, outputs)
+    loop.heartbeat = lambda: info.update(heartbeat=now())
+    return Lane(run_dir, info, loop, closers)
+
+
+def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
     prepare_env(cfg.env, cfg.seed, run_dir)
-    envs = None if exact else make_train_vector(cfg.env, cfg.seed)
-    probe = make_env(cfg.env, cfg.seed, train=False) if exact else envs.envs[0]
-    spec = spec_of(cfg.env, probe)
-    mdp = getattr(probe.unwrapped, "mdp", None)  # the exact model of a tabular MDP
+    envs = make_train_vector(cfg.env, cfg.seed)
+    spec = spec_of(cfg.env, envs.envs[0])
+    mdp = getattr(envs.envs[0].unwrapped, "mdp", None)  # a tabular MDP's exact model (sampled mode)
     agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision, cfg.compile)
     rng = np.random.default_rng([cfg.seed, 0xDA7A])
-    if exact:
-        replay, source = ExactTable(mdp), ExactSource()
-    else:
-        replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
-        if _replay_on_device(cfg, device, replay):
-            mirror = DeviceFrameReplay if isinstance(replay, FrameReplay) else DeviceReplay
-            replay = mirror(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
-        source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
-                              cfg.trainer.warmup_steps)
-    weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp, exact)
-    eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)
+    replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
+    if _replay_on_device(cfg, device, replay):
+        mirror = DeviceFrameReplay if isinstance(replay, FrameReplay) else DeviceReplay
+        replay = mirror(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
+    source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
+                          cfg.trainer.warmup_steps)
+    weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp)
+    eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)  # noqa: E731
     if mdp is not None:
         evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
                                      cfg.env.mc_eval_episodes, eval_env, cfg.seed, *_error_probes(weighting, mdp))
     else:
         probe = _mc_probe(agent, weighting, device) if cfg.trainer.mc_value_error else None
         evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, probe, cfg.algo.gamma)
+    checkpointer, eval_log, train_log, sinks = outputs()
+    trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
+                      sinks, device)
+    return trainer, [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
+
+
+def _outputs(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, wandb_reinit):
+    """What every loop writes to: checkpointer, eval.csv, train.csv and the extra sinks (wandb)."""
     checkpointer = Checkpointer(run_dir / "checkpoints", cfg.trainer.keep_checkpoints)
     eval_log, train_log = CSVSink(run_dir / "eval.csv"), CSVSink(run_dir / "train.csv")
-
     sinks = []
     if cfg.logger.wandb:
         from discor_platform.logging.wandb_sink import WandbSink
@@ -146,20 +160,12 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
         name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
         sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name,
                                reinit=wandb_reinit))
-    trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
-                      sinks, device)
-    trainer.heartbeat = lambda: info.update(heartbeat=now())
-    closers = [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
-    if exact:
-        closers.append(probe.close)
-    return Lane(run_dir, info, trainer, closers)
+    return checkpointer, eval_log, train_log, sinks
 
 
 def _error_probes(weighting, mdp):
-    """(error_table, weights_tv) for the tabular evaluator: DisCor's Delta as a table over
-    the MDP (exact mode's recursion, or sampled mode's error network), else None."""
-    if hasattr(weighting, "error_estimate"):
-        return weighting.error_estimate, getattr(weighting, "weights_tv_oracle", None)
+    """(error_table, weights_tv) for the tabular evaluator in sampled mode: DisCor's Delta as
+    a table over the MDP (its error network), else None."""
     if hasattr(weighting, "error_table"):
         return (lambda: weighting.error_table(mdp.features)), None
     return None, None

@@ -14,7 +14,7 @@ from omegaconf import DictConfig
 from discor_platform import rundir
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.storage import StorageError, remove_quietly
-from discor_platform.trainer import RunInterrupted
+from discor_platform.loop import RunInterrupted
 
 
 def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo | None:

@@ -1,74 +1,32 @@
-"""The one generic training loop:
+"""The one generic training loop of every online run (deep RL and tabular sampled mode):
 source.collect -> replay.add -> weighting.sample -> agent.update(batch, weights)
         -> weighting.observe -> evaluator.evaluate -> log -> checkpoint.
-It has no algorithm-specific branches; agents, weightings, data sources (online envs or an
-exact MDP table) and evaluators plug in."""
+It has no algorithm-specific branches; agents, weightings, data sources and evaluators plug
+in. Logging, evaluation, checkpoints and stop signals are loop.py's, shared with exact FQI."""
 from __future__ import annotations
 
-import random
-import signal
-import time
-from collections import defaultdict
-from typing import Dict, List
-
-import numpy as np
 import torch
-from tqdm import tqdm
 
-from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
-
-
-class RunInterrupted(Exception):
-    """A stop signal arrived; the checkpoint is written. ``previous_handler`` is the handler
-    that was installed before ours (submitit's requeue handler on SLURM), for the caller
-    to hand the signal on to."""
-
-    def __init__(self, signum: int, step: int, previous_handler=None):
-        super().__init__(f"stopped by {signal.Signals(signum).name} at step {step}")
-        self.signum, self.step, self.previous_handler = signum, step, previous_handler
+from discor_platform.loop import Loop
 
 
-# How often a training run says it is alive (run.json "heartbeat"); the report calls a run
-# "stopped" once its heartbeat is a few periods old.
-HEARTBEAT_S = 30.0
-
-
-def _due(prev: int, now: int, every: int) -> bool:
-    return now // every > prev // every
-
-
-class Trainer:
-    # SIGUSR1/SIGUSR2: the usual SLURM pre-emption and time-limit signals (submitit: USR2).
-    STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGUSR2, signal.SIGINT)
-
+class Trainer(Loop):
     def __init__(self, cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log,
-                 rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
-        self.cfg, self.t = cfg, cfg.trainer
-        # Read every env step or update: plain numbers, not OmegaConf reads (benchmarks/README.md).
+                 rng, extra_sinks=(), device=torch.device("cpu")):
+        super().__init__(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log, rng,
+                         extra_sinks, device)
         t = self.t
-        self.batch_size, self.total_steps = int(cfg.algo.batch_size), int(t.total_steps)
+        self.batch_size = int(cfg.algo.batch_size)
         self.warmup_steps, self.updates_per_step = int(t.warmup_steps), float(t.updates_per_step)
-        self.log_every, self.eval_every = int(t.log_every), int(t.eval_every)
-        self.checkpoint_every = int(t.checkpoint_every)
-        self.agent, self.weighting, self.replay = agent, weighting, replay
-        self.source, self.evaluator = source, evaluator
-        self.checkpointer, self.eval_log, self.train_log = checkpointer, eval_log, train_log
-        self.sinks = list(extra_sinks)
-        self.device = device
-        self.rng = rng  # shared with the source: one checkpointed stream for the trainer's draws
-        self.step = 0
-        self.updates = 0
-        self._metrics: Dict[str, List[torch.Tensor]] = defaultdict(list)
-        self._equal_weight_stats = {k: torch.tensor(v, device=device) for k, v in UNIFORM_WEIGHT_STATS.items()}
-        self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
-        self._stop_signal = None
-        self.governor = None  # threads.Governor: torch threads that follow the load (run.py)
-        self.heartbeat = None  # called at most every HEARTBEAT_S while training (run.json's heartbeat)
-        self._last_beat = 0.0
+        self.replay, self.source = replay, source
 
-    @property
-    def last_eval_return(self) -> float:
-        return self.evaluator.last_return
+    def start(self) -> None:
+        self.source.start()
+
+    def advance(self) -> None:
+        prev = self.step
+        self._collect()
+        self._learn(prev)
 
     def _collect(self) -> None:
         steps, finished, episodes = self.source.collect(self.agent, self.step)
@@ -79,7 +37,6 @@ class Trainer:
         self._episodes.extend(episodes)
         self.step += steps
 
-    # ---- learning -------------------------------------------------------------------
     def _updates_due(self, prev: int) -> int:
         """Updates owed for env steps (prev, step] after the warm-up: a function of the step
         alone, so fractional rates (DQN: one update per 4 steps) survive resume."""
@@ -97,166 +54,12 @@ class Trainer:
             batch = self.replay.get(idx, self.device)
             weights = self.weighting.weights(idx, batch, self.agent)
             info = self.agent.update(batch, weights)
-            # Weights that depend on the fit (exact-mode PER) come back as the ones last used.
-            weights = info.pop("weights", weights)
             info.update(self.weighting.observe(idx, batch, info, self.agent))
             self.record_update(info, weights)
 
-    def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor | None) -> None:
-        """Keep an update's scalar metrics (and the weights' statistics) for the next log row;
-        ``weights`` None: the statistics are in ``info`` already (fused_trainer.py)."""
-        if getattr(self.weighting, "equal_weights", False):
-            info.update(self._equal_weight_stats)
-        elif weights is not None:
-            info.update(weight_stats(weights, info["td_error"]))
-        for k, v in info.items():
-            if v.dim() == 0:
-                self._metrics[k].append(v)
-        self.updates += 1
+    def parts_state(self) -> dict:
+        return {"replay": self.replay.state_dict(), "source": self.source.state_dict()}
 
-    # ---- evaluation and logging -------------------------------------------------------
-    def evaluate(self) -> None:
-        for row in self.evaluator.evaluate(self.agent, self.step):
-            self.eval_log.write(row)
-            for sink in self.sinks:
-                sink.log("eval", row)
-
-    def _log_train(self, elapsed: float, steps: int, updates: int, to_sinks: bool = True) -> None:
-        row = {"step": self.step, "updates": self.updates}
-        for k, vals in self._metrics.items():
-            row[k] = float(torch.stack(vals).float().mean())
-        if self._episodes:
-            ep = np.array(self._episodes, dtype=float)
-            row.update(train_return_mean=ep[:, 0].mean(), train_clean_return_mean=ep[:, 1].mean(),
-                       train_episodes=len(ep))
-        row.update(env_steps_per_s=steps / max(elapsed, 1e-9), updates_per_s=updates / max(elapsed, 1e-9),
-                   torch_threads=torch.get_num_threads())
-        self.train_log.write(row)
-        for sink in self.sinks if to_sinks else ():
-            sink.log("train", row)
-        self._metrics.clear()
-        self._episodes.clear()
-
-    # ---- checkpoint state --------------------------------------------------------------
-    def state_dict(self) -> dict:
-        legacy = np.random.get_state()
-        return {
-            "step": self.step,
-            "updates": self.updates,
-            "agent": self.agent.state_dict(),
-            "weighting": self.weighting.state_dict(),
-            "replay": self.replay.state_dict(),
-            "evaluator": self.evaluator.state_dict(),
-            "rng": {
-                "trainer": self.rng.bit_generator.state,
-                "python": random.getstate(),
-                "numpy_legacy": (legacy[0], torch.from_numpy(legacy[1].copy()), *legacy[2:]),
-                "torch": torch.get_rng_state(),
-            },
-            "source": self.source.state_dict(),
-            "episodes_finished": [list(map(float, e)) for e in self._episodes],
-            "metrics": {k: torch.stack(v) for k, v in self._metrics.items()},
-        }
-
-    def load_state_dict(self, state: dict) -> None:
-        self.step, self.updates = int(state["step"]), int(state["updates"])
-        self.agent.load_state_dict(state["agent"])
-        self.weighting.load_state_dict(state["weighting"])
+    def load_parts_state(self, state: dict) -> None:
         self.replay.load_state_dict(state["replay"])
-        self.evaluator.load_state_dict(state["evaluator"])
         self.source.load_state_dict(state["source"])
-        self._episodes = [tuple(e) for e in state["episodes_finished"]]
-        self._metrics = defaultdict(list, {k: list(v.unbind(0)) for k, v in state["metrics"].items()})
-        rng = state["rng"]
-        self.rng.bit_generator.state = rng["trainer"]
-        random.setstate(rng["python"])
-        leg = rng["numpy_legacy"]
-        np.random.set_state((leg[0], leg[1].numpy(), *leg[2:]))
-        torch.set_rng_state(rng["torch"])
-
-    def checkpoint(self) -> None:
-        self.checkpointer.save(self.step, self.state_dict())
-
-    # ---- the loop ---------------------------------------------------------------------
-    def _on_signal(self, signum, frame):
-        if signum == signal.SIGINT and self._stop_signal is not None:
-            raise KeyboardInterrupt  # a second Ctrl-C: stop now, the last checkpoint stays
-        self._stop_signal = signum
-
-    def install_signal_handlers(self) -> dict:
-        """Our stop handler for each stop signal; returns the handlers it replaced."""
-        old = {}
-        for s in self.STOP_SIGNALS:
-            try:
-                old[s] = signal.signal(s, self._on_signal)
-            except ValueError:  # not the main thread: the launcher handles signals
-                pass
-        return old
-
-    def start_clock(self) -> None:
-        self._clock = (time.perf_counter(), self.step, self.updates)
-
-    @property
-    def has_pending_log(self) -> bool:
-        """Updates or episodes since the last train.csv row."""
-        return bool(self._metrics or self._episodes)
-
-    def log_partial(self, to_sinks: bool = True) -> None:
-        """Write the window logged so far (a run's last, or one cut by a stop signal), so a
-        run shorter than log_every still has a training log. At a stop signal only to
-        train.csv: the signal may have stopped a sink's own service (wandb's) too."""
-        if self.has_pending_log:
-            now = time.perf_counter()
-            t0, s0, u0 = self._clock
-            self._log_train(now - t0, self.step - s0, self.updates - u0, to_sinks)
-            self.start_clock()
-
-    def after_learning(self, prev: int, bar=None) -> None:
-        """Log, evaluate and checkpoint when due after env steps (prev, step]; the run's last
-        step logs its partial window too."""
-        if self.heartbeat is not None and time.monotonic() - self._last_beat >= HEARTBEAT_S:
-            self._last_beat = time.monotonic()
-            self.heartbeat()
-        if not _due(prev, self.step, self.log_every) and self.step >= self.total_steps:
-            self.log_partial()
-        if _due(prev, self.step, self.log_every):
-            now = time.perf_counter()
-            t0, s0, u0 = self._clock
-            self._log_train(now - t0, self.step - s0, self.updates - u0)
-            if bar is not None:
-                bar.set_postfix(updates=self.updates, updates_per_s=f"{(self.updates - u0) / (now - t0 + 1e-9):.0f}",
-                                last_eval=f"{self.last_eval_return:.1f}", refresh=False)
-            self.start_clock()
-        if _due(prev, self.step, self.eval_every) or self.step >= self.total_steps:
-            self.evaluate()
-        if _due(prev, self.step, self.checkpoint_every) or self.step >= self.total_steps:
-            self.checkpoint()
-
-    def run(self, resumed: bool) -> None:
-        if not resumed:
-            self.source.start()
-            self.evaluate()
-        old = self.install_signal_handlers()
-        bar = tqdm(total=self.t.total_steps, initial=self.step, unit="step", dynamic_ncols=True,
-                   disable=not self.t.progress_bar, mininterval=1.0)
-        self.start_clock()
-        try:
-            while self.step < self.total_steps:
-                if self._stop_signal is not None:
-                    self.checkpoint()  # with the pending window, which the resumed run logs
-                    self.log_partial(to_sinks=False)  # dropped again on resume (run.py)
-                    raise RunInterrupted(self._stop_signal, self.step, old.get(self._stop_signal))
-                if self.governor is not None:
-                    self.governor.tick()
-                prev = self.step
-                self._collect()
-                self._learn(prev)
-                self.after_learning(prev, bar)
-                bar.update(self.step - prev)
-        finally:
-            bar.close()
-            for s, h in old.items():
-                signal.signal(s, h)
-        if self._stop_signal is not None:
-            # The last iteration finished the run while a signal was pending.
-            self._stop_signal = None

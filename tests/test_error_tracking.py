@@ -62,17 +62,17 @@ def test_exact_discor_on_the_replay_base_by_hand():
     idx = np.arange(6)
     # k = 0: Delta_0 = 0, so the weights are the base itself, d^{pi_0} (uniform pi_0 here)
     d0 = visitation(mdp, np.full((3, 2), 0.5))
-    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), d0.ravel(), rtol=1e-6)
+    np.testing.assert_allclose(w.distribution(None).numpy(), d0.ravel(), rtol=1e-6)
     Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
     Y0 = np.array([[0.5, 1], [1, 0], [0, 1]], float)
-    w.observe(idx, None, {"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())}, agent)
+    w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())})
     agent.Q = Q1  # greedy pi_1: s0 -> right, s1 -> stay, s2 -> right
     d1 = visitation(mdp, np.array([[0, 1], [1, 0], [0, 1]], float))
     base = (d0 + d1) / 2  # the replay mixture: the mean of d^{pi_0} and d^{pi_1}
     next_error = np.array([[0, 0.5], [0.5, 1], [1, 1]])  # gamma P^{pi_1} Delta_1 (test_tabular_fqi)
     tau = (base * next_error).sum() + 1e-6
     expected = base * np.exp(-next_error / tau)
-    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), (expected / expected.sum()).ravel(),
+    np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(),
                                rtol=1e-5, atol=1e-7)
     assert w.tau == pytest.approx(tau, rel=1e-6)
 
@@ -83,10 +83,10 @@ def test_the_oracle_tracks_the_true_error_exactly():
     oracle = _discor(agent, mdp, name="discor_oracle")
     error = np.abs(agent.Q - mdp.q_star(0.5, 0.1))
     np.testing.assert_allclose(oracle.error_estimate(), error)
-    oracle.weights(np.arange(6), None, agent)
+    oracle.distribution(None)
     assert oracle.weights_tv_oracle() == pytest.approx(0.0, abs=1e-12)
     discor = _discor(agent, mdp)  # Delta_0 = 0: uniform weights against the oracle's
-    discor.weights(np.arange(6), None, agent)
+    discor.distribution(None)
     assert discor.weights_tv_oracle() > 0.01
 
 

@@ -10,7 +10,6 @@ from discor_platform.agents.fqi import FQI
 from discor_platform.config.schema import WEIGHTING_SCHEMAS, FQIConfig
 from discor_platform.envs.tabular import TabularEnv
 from discor_platform.evaluation.tabular import TabularEvaluator
-from discor_platform.sources.exact import ExactTable
 from discor_platform.tabular import build_mdp
 from discor_platform.tabular.mdp import backup, boltzmann, from_next_state, visitation
 from discor_platform.weighting.exact import make_exact_weighting
@@ -89,20 +88,20 @@ def test_discor_delta_recursion_by_hand():
     w = _weighting("discor", agent, mdp)
     idx = np.arange(6)
     # k = 0: Delta_0 = 0 -> uniform weights
-    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), np.full(6, 1 / 6), rtol=1e-6)
+    np.testing.assert_allclose(w.distribution(None).numpy(), np.full(6, 1 / 6), rtol=1e-6)
     Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
     Y0 = np.array([[0.5, 1], [1, 0], [0, 1]], float)            # T Q_0 (any values: the fit's targets)
-    w.observe(idx, None, {"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())}, agent)
+    w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())})
     np.testing.assert_allclose(w.delta, [[0.5, 0], [1, 0], [0, 2]])   # Delta_1 = |Q_1 - T Q_0|
     agent.Q = Q1  # greedy pi_1: s0 -> right, s1 -> stay, s2 -> right
     # sum_a' pi_1(a'|s') Delta_1(s', a') = [0, 1, 2]; P of it: [[0, 1], [1, 2], [2, 2]]; times gamma:
     next_error = np.array([[0, 0.5], [0.5, 1], [1, 1]])
     tau = next_error.mean() + 1e-6
     expected = np.exp(-next_error / tau)
-    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+    np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
     assert w.tau == pytest.approx(4 / 6, abs=1e-5)
     # Delta_2 = |Q_2 - T Q_1| + gamma P^{pi_1} Delta_1, here with a perfect fit:
-    w.observe(idx, None, {"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Q1.ravel())}, agent)
+    w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Q1.ravel())})
     np.testing.assert_allclose(w.delta, next_error)
 
 
@@ -118,13 +117,13 @@ def test_discor_started_from_the_true_initial_error_by_hand():
     next_error = np.array([[0.25, 0.25], [0.25, 0.5], [0.5, 0.5]])
     expected = np.exp(-next_error / (next_error.mean() + 1e-6))
     idx = np.arange(6)
-    np.testing.assert_allclose(w.weights(idx, None, agent).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+    np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
     assert w.tau == pytest.approx(0.375, abs=1e-5)
     # Delta_1 = |Q_1 - T Q_0| + gamma P^{pi_0} Delta_0, with a fit that is off by 1 at (0, 0) only:
     target = Q0.ravel().copy()
     fit = target.copy()
     fit[0] += 1.0
-    w.observe(idx, None, {"q": torch.tensor(fit)[None], "target": torch.tensor(target)}, agent)
+    w.observe({"q": torch.tensor(fit)[None], "target": torch.tensor(target)})
     np.testing.assert_allclose(w.delta, next_error + np.array([[1, 0], [0, 0], [0, 0]]), atol=1e-7)
     # the default (Algorithm 1) starts from zero; the oracle ignores the option
     assert not _weighting("discor", agent, mdp).delta.any()
@@ -136,7 +135,7 @@ def test_oracle_weights_by_an_independent_route():
     rng = np.random.default_rng(2)
     Q = rng.normal(size=(26, 2))
     agent = FixedAgent(Q, gamma, alpha)
-    w = _weighting("discor_oracle", agent, mdp).weights(np.arange(52), None, agent).numpy()
+    w = _weighting("discor_oracle", agent, mdp).distribution(None).numpy()
     P = mdp.dense_P()
     pi = np.exp(Q / alpha - logsumexp(Q / alpha, axis=1, keepdims=True))
     err = np.abs(Q - mdp.q_star(gamma, alpha))
@@ -144,7 +143,7 @@ def test_oracle_weights_by_an_independent_route():
     expected = np.exp(-x / (x.mean() + 1e-6))
     np.testing.assert_allclose(w, (expected / expected.sum()).ravel(), rtol=1e-5)
     # fixed temperature
-    w_fixed = _weighting("discor_oracle", agent, mdp, fixed_tau=True, tau_init=2.0).weights(np.arange(52), None, agent)
+    w_fixed = _weighting("discor_oracle", agent, mdp, fixed_tau=True, tau_init=2.0).distribution(None)
     expected = np.exp(-x / 2.0)
     np.testing.assert_allclose(w_fixed.numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
 
@@ -153,26 +152,26 @@ def test_onpolicy_replay_uniform_and_per_weights():
     mdp = build_mdp("cliffwalk")
     agent = FixedAgent(np.zeros((26, 2)), 0.95, 0.01)
     idx = np.arange(52)
-    uniform = _weighting("uniform", agent, mdp).weights(idx, None, agent)
+    uniform = _weighting("uniform", agent, mdp).distribution(None)
     assert torch.allclose(uniform, torch.full((52,), 1 / 52))
     # The uniform policy on cliffwalk: half of each state's mass on each action, the start
     # state the likeliest.
-    onp = _weighting("onpolicy", agent, mdp).weights(idx, None, agent).numpy().reshape(26, 2)
+    onp = _weighting("onpolicy", agent, mdp).distribution(None).numpy().reshape(26, 2)
     np.testing.assert_allclose(onp[:, 0], onp[:, 1])
     assert onp.sum() == pytest.approx(1.0, abs=1e-6) and onp[0, 0] == onp.max()
     # Start state: Pr(s_t = 0) = 1 at t = 0 and 1/2 after (any step falls back with prob 1/2).
     assert onp[0].sum() == pytest.approx((1 + 49 * 0.5) / 50, rel=1e-6)
-    states_only = _weighting("onpolicy", agent, mdp, states_only=True).weights(idx, None, agent).numpy()
+    states_only = _weighting("onpolicy", agent, mdp, states_only=True).distribution(None).numpy()
     np.testing.assert_allclose(states_only.reshape(26, 2)[:, 0], onp.sum(1) / onp.sum(1).sum() / 2 * 1, rtol=1e-5)
     # Replay: the running mean of the visitations of all policies so far.
     replay = _weighting("replay", agent, mdp)
-    first = replay.weights(idx, None, agent).numpy()
+    first = replay.distribution(None).numpy()
     agent.Q = np.tile([0.0, 1.0], (26, 1))  # a near-greedy "right" policy
-    second = replay.weights(idx, None, agent).numpy()
-    d_right = _weighting("onpolicy", agent, mdp).weights(idx, None, agent).numpy()
+    second = replay.distribution(None).numpy()
+    d_right = _weighting("onpolicy", agent, mdp).distribution(None).numpy()
     np.testing.assert_allclose(second, (first + d_right) / 2, rtol=1e-5)
     # PER-like: |f - y| normalised, exponent 1, no importance correction.
-    per = _weighting("per", agent, mdp).weights(idx, None, agent)
+    per = _weighting("per", agent, mdp).refit
     got = per(torch.tensor([1.0, -1.0, 3.0]), torch.tensor([0.0, 0.0, 1.0]))
     assert torch.allclose(got, torch.tensor([0.25, 0.25, 0.5]))
 
@@ -185,16 +184,16 @@ def _fqi(mdp, **kw):
     return FQI(cfg, None, torch.device("cpu"), mdp)
 
 
+def _iterate(agent, weighting):
+    """One FQI iteration as exact_fqi.py runs it."""
+    target = agent.targets()
+    info, _ = agent.fit(target, weighting.distribution(target), weighting.refit)
+    weighting.observe(info)
+    return info
+
+
 def _run(agent, weighting, mdp, iterations):
-    table = ExactTable(mdp)
-    idx = np.arange(len(table))
-    batch = table.get(idx, "cpu")
-    infos = []
-    for _ in range(iterations):
-        info = agent.update(batch, weighting.weights(idx, batch, agent))
-        weighting.observe(idx, batch, info, agent)
-        infos.append(info)
-    return infos
+    return [_iterate(agent, weighting) for _ in range(iterations)]
 
 
 def test_tabular_fqi_converges_to_q_star():
@@ -261,12 +260,9 @@ def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
             agent = FQI(OmegaConf.structured(FQIConfig), None, torch.device("cpu"), mdp)
             ev = TabularEvaluator(mdp, "tree", 0.95, 0.01, True)
             w = _weighting(name, agent, mdp)
-            table = ExactTable(mdp)
-            idx = np.arange(len(table))
-            batch = table.get(idx, "cpu")
             returns = []
             for k in range(1, 61):
-                w.observe(idx, batch, agent.update(batch, w.weights(idx, batch, agent)), agent)
+                _iterate(agent, w)
                 returns.append(ev.evaluate(agent, k)[0]["normalized_return"])
             solve[name].append(_stable_solve_iteration(returns))
     oracle, onpolicy = np.median(solve["discor_oracle"]), np.median(solve["onpolicy"])

@@ -1,20 +1,20 @@
 """Exact fitted Q-iteration (Fu et al. 2019's ``WeightedExactFQI``, tabular.md section 5).
 
-One ``update`` is one FQI iteration k:
+One ``fit`` is one FQI iteration k (exact_fqi.py runs them):
   y_k = T Q_k, the exact soft Bellman backup of the current table for every (s, a);
   project: up to ``max_project_steps`` full-batch Adam steps on
-      mean_{(s,a) in batch} w(s, a) (f(s, a) - y_k(s, a))^2,   sum w = 1,
+      mean_{(s,a)} w(s, a) (f(s, a) - y_k(s, a))^2 over the whole table,   sum w = 1,
   stopping (from step ``min_project_steps`` on) when the loss <= atol or its relative change
   <= rtol; fit-dependent weights (exact PER) are recomputed every ``weight_refresh_every``
   steps from the current fit;
   Q_{k+1} = min(f(all states), 1e5).
 The network and Adam's state are warm-started across iterations, never re-initialised.
-``update`` returns q = Q_{k+1} and target = T Q_k on the batch, so td_error is the Bellman
+``fit`` returns q = Q_{k+1} and target = T Q_k over the table, so td_error is the Bellman
 error *after* the fit, which is what DisCor's Delta recursion needs.
 """
 from __future__ import annotations
 
-from typing import Dict
+from typing import Dict, Tuple
 
 import numpy as np
 import torch
@@ -70,17 +70,25 @@ class FQI:
             return True
         return False
 
-    def update(self, batch: Dict[str, torch.Tensor], weights) -> Dict[str, torch.Tensor]:
-        s, a = batch["state"], batch["action"]
-        y = torch.as_tensor(backup(self.mdp, self.table, self.gamma, self.temperature), dtype=torch.float32,
-                            device=self.device)[s, a]
-        dynamic = callable(weights)
-        w = None if dynamic else weights.reshape(-1)
-        prev, steps = None, 0
+    def targets(self) -> torch.Tensor:
+        """y_k = T Q_k for every (s, a), row s * A + a (float32, as the fit sees it)."""
+        y = backup(self.mdp, self.table, self.gamma, self.temperature)
+        return torch.as_tensor(y, dtype=torch.float32, device=self.device).reshape(-1)
+
+    @torch.no_grad()
+    def predict(self) -> torch.Tensor:
+        """The network's current values f(s, a) for every (s, a), row s * A + a (unclipped)."""
+        return self.q(self.inputs).reshape(-1)
+
+    def fit(self, y: torch.Tensor, weights: torch.Tensor, refit=None) -> Tuple[Dict[str, torch.Tensor], torch.Tensor]:
+        """One FQI iteration: project onto ``y`` under ``weights`` (sum 1), then Q_{k+1}.
+        ``refit(f, y) -> weights``: fit-dependent weights (exact PER), recomputed from the
+        current fit every ``weight_refresh_every`` steps. Returns (metrics, the last weights)."""
+        w, prev, steps = weights.reshape(-1), None, 0
         for t in range(self.cfg.max_project_steps):
-            pred = self.q(self.inputs)[s, a]
-            if dynamic and t % self.cfg.weight_refresh_every == 0:
-                w = weights(pred.detach(), y)
+            pred = self.q(self.inputs).reshape(-1)
+            if refit is not None and t > 0 and t % self.cfg.weight_refresh_every == 0:
+                w = refit(pred.detach(), y)
             err = F.smooth_l1_loss(pred, y, reduction="none", beta=1.0) if self.cfg.huber else (pred - y) ** 2
             loss = (w * err).mean()
             self.opt.zero_grad(set_to_none=True)
@@ -92,13 +100,11 @@ class FQI:
                 break
             prev = value
         self.table = self._fit_table()
-        q = torch.as_tensor(self.table, dtype=torch.float32, device=self.device)[s, a]
+        q = torch.as_tensor(self.table, dtype=torch.float32, device=self.device).reshape(-1)
         info = {"project_loss": torch.tensor(value), "fit_steps": torch.tensor(float(steps)),
                 "q_mean": q.mean(), "target_mean": y.mean(), "abs_td_mean": (q - y).abs().mean(),
                 "td_error": (q - y)[None], "q": q[None], "target": y}
-        if dynamic:
-            info["weights"] = w
-        return info
+        return info, w
 
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "opt": self.opt.state_dict(), "rtol_latched": self.rtol_latched}

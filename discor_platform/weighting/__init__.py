@@ -1,6 +1,7 @@
 """Training distributions: which transitions a learning step sees, and with what weight.
 
-Protocol (the trainer calls them in this order each learning step):
+Protocol (the online trainer calls them in this order each learning step; exact-mode FQI's
+distributions over the whole table have their own, in weighting/exact.py):
   ``on_add(indices)``                      after transitions enter the replay
   ``sample(replay, batch_size, rng, step) -> indices``
   ``weights(indices, batch, agent) -> [B] or [n_critics, B]``   (uniform: all 1/B)
@@ -16,12 +17,9 @@ import torch
 from omegaconf import OmegaConf
 
 
-def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None, exact: bool = False):
-    """``mdp``: the exact model of a tabular env (None elsewhere); ``exact``: exact-mode FQI."""
-    if exact:
-        from discor_platform.weighting.exact import make_exact_weighting
-
-        return make_exact_weighting(cfg, agent, mdp, device)
+def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
+    """The online loop's distribution; ``mdp``: the exact model of a tabular env (None
+    elsewhere). Exact-mode FQI's are weighting/exact.py's."""
     if getattr(OmegaConf.get_type(cfg), "needs_model", False):  # validation leaves only the sampled-mode ones here
         from discor_platform.weighting.tabular_sampled import TabularSampled
 

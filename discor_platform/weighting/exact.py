@@ -1,5 +1,10 @@
 """The training distributions of exact-mode FQI (tabular.md section 7): weights over every
-(s, a) of the MDP, normalised to sum 1, chosen before each iteration's fit.
+(s, a) of the MDP (row s * A + a), normalised to sum 1, chosen before each iteration's fit.
+Protocol (exact_fqi.py calls them in this order each iteration k):
+  ``distribution(y_k) -> [S * A]``   the weights for fitting Q_k's targets y_k = T Q_k
+  ``refit``                          None, or (f, y_k) -> weights recomputed during the fit (PER)
+  ``observe(fit_info) -> metrics``   after the fit (DisCor's Delta recursion)
+  ``state_dict()`` / ``load_state_dict()``
 
   uniform        Unif(s, a)
   onpolicy       d^{pi_k}(s, a), the T-step state-action visitation of Boltzmann(Q_k)
@@ -24,7 +29,6 @@ import torch
 
 from discor_platform.evaluation.error_tracking import total_variation
 from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
-from discor_platform.weighting.uniform import Uniform
 
 TAU_EPS = 1e-6
 
@@ -36,26 +40,33 @@ def _normalised(w: np.ndarray, device) -> torch.Tensor:
     return torch.as_tensor(w, dtype=torch.float32, device=device)
 
 
-class ExactWeighting(Uniform):
-    """Every (s, a) is in the exact table; subclasses choose the weights. Stateless and
-    learning nothing from TD errors unless a subclass says otherwise (as Uniform)."""
-    equal_weights = False  # the weights vary over (s, a): the trainer computes their statistics
+class ExactWeighting:
+    """Weights over the whole table; subclasses choose them. Stateless and learning nothing
+    from the fit unless a subclass says otherwise."""
+    equal_weights = False  # the weights vary over (s, a): the loop computes their statistics
+    refit = None           # weights that do not depend on the fit in progress
 
     def __init__(self, cfg, agent, mdp, device):
         self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
 
-    def sample(self, replay, batch_size: int, rng, step: int) -> np.ndarray:
-        return np.arange(len(replay))
-
     def policy(self) -> np.ndarray:
         return boltzmann(self.agent.q_table(), self.agent.temperature)
 
+    def observe(self, info) -> Dict[str, torch.Tensor]:
+        return {}
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        pass
+
 
 class ExactUniform(ExactWeighting):
-    equal_weights = True
+    equal_weights = True  # the loop logs the statistics of equal weights, uncomputed
 
-    def weights(self, idx, batch, agent) -> torch.Tensor:
-        return _normalised(np.ones(len(idx)), self.device)
+    def distribution(self, target) -> torch.Tensor:
+        return _normalised(np.ones(self.mdp.n_states * self.mdp.n_actions), self.device)
 
 
 def _states_only(d: np.ndarray) -> np.ndarray:
@@ -64,7 +75,7 @@ def _states_only(d: np.ndarray) -> np.ndarray:
 
 
 class OnPolicy(ExactWeighting):
-    def weights(self, idx, batch, agent) -> torch.Tensor:
+    def distribution(self, target) -> torch.Tensor:
         d = visitation(self.mdp, self.policy())
         return _normalised(_states_only(d) if self.cfg.states_only else d, self.device)
 
@@ -78,7 +89,7 @@ class ReplayMixture(ExactWeighting):
         self.total = np.zeros((mdp.n_states, mdp.n_actions))
         self.count = 0
 
-    def weights(self, idx, batch, agent) -> torch.Tensor:
+    def distribution(self, target) -> torch.Tensor:
         d = visitation(self.mdp, self.policy())
         if self.cfg.window is None:
             self.total += d
@@ -99,14 +110,17 @@ class ReplayMixture(ExactWeighting):
 
 
 class ExactPER(ExactWeighting):
-    def weights(self, idx, batch, agent):
-        """A function of the current fit: the agent calls it every few projection steps."""
-        def per_like(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-            err = (pred - target).abs()
-            total = err.sum()
-            return err / total if total > 0 else torch.full_like(err, 1.0 / err.numel())
+    """|f - y_k| of the fit in progress: from Q_k's network before the fit, then refitted
+    every few projection steps."""
 
-        return per_like
+    def distribution(self, target: torch.Tensor) -> torch.Tensor:
+        return self.refit(self.agent.predict(), target)
+
+    @staticmethod
+    def refit(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        err = (pred - target).abs()
+        total = err.sum()
+        return err / total if total > 0 else torch.full_like(err, 1.0 / err.numel())
 
 
 class ExactDisCor(ExactWeighting):
@@ -139,9 +153,9 @@ class ExactDisCor(ExactWeighting):
         w = base * np.exp(exponent - exponent.max())  # stable: max subtracted
         return w / w.sum(), next_error, tau
 
-    def weights(self, idx, batch, agent) -> torch.Tensor:
+    def distribution(self, target) -> torch.Tensor:
         if self.replay is not None:
-            self._base = self.replay.weights(idx, batch, agent).double().cpu().numpy().reshape(self.delta.shape)
+            self._base = self.replay.distribution(target).double().cpu().numpy().reshape(self.delta.shape)
         w, self._next_error, self.tau = self._weights_of(self.error_estimate(), self._base, self.policy())
         return _normalised(w, self.device)
 
@@ -151,7 +165,7 @@ class ExactDisCor(ExactWeighting):
         return total_variation(self._weights_of(self.error_estimate(), self._base, pi)[0],
                                self._weights_of(self._true_error(), self._base, pi)[0])
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, info) -> Dict[str, torch.Tensor]:
         if not self.oracle:
             shape = self.delta.shape
             bellman_after = (info["q"][0] - info["target"]).abs().double().cpu().numpy().reshape(shape)
