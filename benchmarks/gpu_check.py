@@ -59,7 +59,7 @@ def no_sync_updates(algo: str, env: str, device: str, updates: int = 4) -> str:
         try:
             t.source.start()
             while t.step <= cfg.trainer.warmup_steps + updates:
-                t._collect()
+                t.collect()
             t._learn(t.step - updates)  # compile caches, lazy optimiser state: before the check
             set_mode = _sync_errors(device)
             with contextlib.ExitStack() as stack:

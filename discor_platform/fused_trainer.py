@@ -6,14 +6,12 @@ seeds' observations per env step. Env steps, replay writes, logging, evaluation 
 checkpoints are the single-seed Trainer's own code, run per seed."""
 from __future__ import annotations
 
-import signal
 from typing import List
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
-from discor_platform.loop import RunInterrupted
+from discor_platform.loop import drive
 from discor_platform.trainer import Trainer
 from discor_platform.weighting import weight_stats
 
@@ -53,14 +51,68 @@ def _seed(info: dict, k: int) -> dict:
 
 
 class FusedTrainer:
+    """The seeds' Trainers driven as one loop (loop.drive): the first seed's clock, signals
+    and progress bar; every seed's own logging, evaluation and checkpoints."""
+
     def __init__(self, lanes: List[Trainer], agent, weighting=None):
         """``weighting``: a fused training distribution (DisCor), else each seed's own
         (uniform, PER: sampling and priorities are per seed and cheap) is used."""
         self.lanes, self.agent, self.weighting = lanes, agent, weighting
-        self.governor = None  # threads.Governor (run_seeds.py)
+        self.governor = None  # threads.Governor (run.py)
         self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
+        first = lanes[0]
+        self.t, self.total_steps = first.t, first.total_steps
 
+    # ---- the loop protocol of loop.drive, over the seeds ------------------------------
+    @property
+    def step(self) -> int:
+        return self.lanes[0].step
+
+    @property
+    def stop_signal(self):
+        return self.lanes[0].stop_signal  # one handler for the process: the first seed's
+
+    @stop_signal.setter
+    def stop_signal(self, value) -> None:
+        self.lanes[0].stop_signal = value
+
+    def install_signal_handlers(self) -> dict:
+        return self.lanes[0].install_signal_handlers()
+
+    def begin(self) -> None:
+        for t in self.lanes:
+            t.begin()
+
+    def start_clock(self) -> None:
+        for t in self.lanes:
+            t.start_clock()
+
+    def checkpoint(self) -> None:
+        for t in self.lanes:
+            t.checkpoint()
+
+    def log_partial(self, to_sinks: bool = True) -> None:
+        for t in self.lanes:
+            t.log_partial(to_sinks)
+
+    def after_learning(self, prev: int, bar=None) -> None:
+        for t in self.lanes:
+            t.after_learning(prev, bar if t is self.lanes[0] else None)
+
+    def advance(self) -> None:
+        lanes, prev = self.lanes, self.step
+        self._act()
+        for t in lanes:
+            t.collect()
+        if any(t.step != lanes[0].step for t in lanes):  # the same envs and settings: cannot happen
+            raise RuntimeError(f"seeds out of step: {[t.step for t in lanes]}")
+        self._learn(prev)
+
+    def run(self, resumed: bool) -> None:
+        drive(self, resumed, desc=f"{len(self.lanes)} seeds")
+
+    # ---- what fusing changes ------------------------------------------------------------
     def _act(self) -> None:
         """One stacked policy forward for every seed's next env step (instead of K small
         ones); each seed's source then steps its envs with its slice."""
@@ -74,7 +126,7 @@ class FusedTrainer:
 
     def _learn(self, prev: int) -> None:
         lanes = self.lanes
-        n = lanes[0]._updates_due(prev)
+        n = lanes[0].updates_due(prev)
         if not all(t.replay.can_sample(self.batch_size) for t in lanes):
             return
         for _ in range(n):
@@ -95,39 +147,3 @@ class FusedTrainer:
                 if self.weighting is None:
                     info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
                 t.record_update(info_k, None)
-
-    def run(self, resumed: bool) -> None:
-        lanes, first = self.lanes, self.lanes[0]
-        if not resumed:
-            for t in lanes:
-                t.source.start()
-                t.evaluate()
-        old = first.install_signal_handlers()  # one handler for the process: the first seed's
-        bar = tqdm(total=first.t.total_steps, initial=first.step, unit="step", dynamic_ncols=True,
-                   disable=not first.t.progress_bar, mininterval=1.0, desc=f"{len(lanes)} seeds")
-        for t in lanes:
-            t.start_clock()
-        try:
-            while first.step < first.total_steps:
-                stop = first._stop_signal
-                if stop is not None:
-                    for t in lanes:
-                        t.checkpoint()
-                        t.log_partial(to_sinks=False)
-                    raise RunInterrupted(stop, first.step, old.get(stop))
-                if self.governor is not None:
-                    self.governor.tick()
-                prev = first.step
-                self._act()
-                for t in lanes:
-                    t._collect()
-                if any(t.step != first.step for t in lanes):  # the same envs and settings: cannot happen
-                    raise RuntimeError(f"seeds out of step: {[t.step for t in lanes]}")
-                self._learn(prev)
-                for t in lanes:
-                    t.after_learning(prev, bar if t is first else None)
-                bar.update(first.step - prev)
-        finally:
-            bar.close()
-            for s, h in old.items():
-                signal.signal(s, h)

@@ -58,7 +58,7 @@ class Loop:
         self._metrics: Dict[str, List[torch.Tensor]] = defaultdict(list)
         self._equal_weight_stats = {k: torch.tensor(v, device=device) for k, v in UNIFORM_WEIGHT_STATS.items()}
         self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
-        self._stop_signal = None
+        self.stop_signal = None
         self.governor = None  # threads.Governor: torch threads that follow the load (run.py)
         self.heartbeat = None  # called at most every HEARTBEAT_S while training (run.json's heartbeat)
         self._last_beat = 0.0
@@ -157,9 +157,9 @@ class Loop:
 
     # ---- the loop ---------------------------------------------------------------------
     def _on_signal(self, signum, frame):
-        if signum == signal.SIGINT and self._stop_signal is not None:
+        if signum == signal.SIGINT and self.stop_signal is not None:
             raise KeyboardInterrupt  # a second Ctrl-C: stop now, the last checkpoint stays
-        self._stop_signal = signum
+        self.stop_signal = signum
 
     def install_signal_handlers(self) -> dict:
         """Our stop handler for each stop signal; returns the handlers it replaced."""
@@ -210,30 +210,39 @@ class Loop:
         if _due(prev, self.step, self.checkpoint_every) or self.step >= self.total_steps:
             self.checkpoint()
 
+    def begin(self) -> None:
+        """A fresh run's start: the first evaluation is of the untrained agent (step 0)."""
+        self.start()
+        self.evaluate()
+
     def run(self, resumed: bool) -> None:
-        if not resumed:
-            self.start()
-            self.evaluate()
-        old = self.install_signal_handlers()
-        bar = tqdm(total=self.t.total_steps, initial=self.step, unit="step", dynamic_ncols=True,
-                   disable=not self.t.progress_bar, mininterval=1.0)
-        self.start_clock()
-        try:
-            while self.step < self.total_steps:
-                if self._stop_signal is not None:
-                    self.checkpoint()  # with the pending window, which the resumed run logs
-                    self.log_partial(to_sinks=False)  # dropped again on resume (run.py)
-                    raise RunInterrupted(self._stop_signal, self.step, old.get(self._stop_signal))
-                if self.governor is not None:
-                    self.governor.tick()
-                prev = self.step
-                self.advance()
-                self.after_learning(prev, bar)
-                bar.update(self.step - prev)
-        finally:
-            bar.close()
-            for s, h in old.items():
-                signal.signal(s, h)
-        if self._stop_signal is not None:
-            # The last iteration finished the run while a signal was pending.
-            self._stop_signal = None
+        drive(self, resumed)
+
+
+def drive(loop, resumed: bool, desc: str | None = None) -> None:
+    """Run ``loop`` (a Loop, or fused_trainer.FusedTrainer with the same methods) to its last
+    step: at a stop signal checkpoint, write the pending log window and raise RunInterrupted."""
+    if not resumed:
+        loop.begin()
+    old = loop.install_signal_handlers()
+    bar = tqdm(total=loop.total_steps, initial=loop.step, unit="step", dynamic_ncols=True,
+               disable=not loop.t.progress_bar, mininterval=1.0, desc=desc)
+    loop.start_clock()
+    try:
+        while loop.step < loop.total_steps:
+            stop = loop.stop_signal
+            if stop is not None:
+                loop.checkpoint()  # with the pending window, which the resumed run logs
+                loop.log_partial(to_sinks=False)  # dropped again on resume (lane.py)
+                raise RunInterrupted(stop, loop.step, old.get(stop))
+            if loop.governor is not None:
+                loop.governor.tick()
+            prev = loop.step
+            loop.advance()
+            loop.after_learning(prev, bar)
+            bar.update(loop.step - prev)
+    finally:
+        bar.close()
+        for s, h in old.items():
+            signal.signal(s, h)
+    loop.stop_signal = None  # the last step finished the run while a signal was pending

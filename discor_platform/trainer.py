@@ -25,10 +25,10 @@ class Trainer(Loop):
 
     def advance(self) -> None:
         prev = self.step
-        self._collect()
+        self.collect()
         self._learn(prev)
 
-    def _collect(self) -> None:
+    def collect(self) -> None:
         steps, finished, episodes = self.source.collect(self.agent, self.step)
         for transitions in finished:
             if transitions:
@@ -37,7 +37,7 @@ class Trainer(Loop):
         self._episodes.extend(episodes)
         self.step += steps
 
-    def _updates_due(self, prev: int) -> int:
+    def updates_due(self, prev: int) -> int:
         """Updates owed for env steps (prev, step] after the warm-up: a function of the step
         alone, so fractional rates (DQN: one update per 4 steps) survive resume."""
         def owed(step: int) -> int:  # updates owed for env steps 1..step
@@ -46,7 +46,7 @@ class Trainer(Loop):
         return owed(self.step) - owed(prev)
 
     def _learn(self, prev: int) -> None:
-        n = self._updates_due(prev)
+        n = self.updates_due(prev)
         if not self.replay.can_sample(self.batch_size):
             return
         for _ in range(n):

@@ -189,7 +189,7 @@ def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatc
     assert isinstance(t.replay, DeviceFrameReplay if env == "pong" else DeviceReplay)
     t.source.start()
     while t.step <= cfg.trainer.warmup_steps + 5:
-        t._collect()
+        t.collect()
 
     def host_read(*a, **k):
         raise AssertionError("a learning step read a tensor back to the host")

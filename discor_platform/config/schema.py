@@ -202,7 +202,7 @@ class LoggerConfig:
 class RunConfig:
     seed: int = 0
     # > 0: train seeds seed .. seed+K-1 together in one process (or a list of seeds): the
-    # fused networks of run_seeds.py; each seed writes its own single-run directory.
+    # fused networks of run.py; each seed writes its own single-run directory.
     seeds: Any = 0
     device: str = "cpu"               # cpu | cuda | auto
     # where replay is sampled: auto (on a CUDA learner: its device, Atari's frames excepted;

@@ -204,7 +204,7 @@ def check_replay_device(cfg: DictConfig) -> None:
 
 
 def check_seeds(cfg: DictConfig) -> None:
-    """``seeds``: a count K >= 0 or a list of distinct seeds, for what run_seeds.py can fuse."""
+    """``seeds``: a count K >= 0 or a list of distinct seeds, for what run.py can fuse."""
     seeds = cfg.seeds
     if isinstance(seeds, bool) or not (isinstance(seeds, int) or OmegaConf.is_list(seeds)):
         raise ConfigError(f"seeds={seeds!r}: give a count (seeds=4: seed .. seed+3) or a list (seeds=[1,5,9])")
