@@ -31,9 +31,23 @@ def user_groups() -> List[str]:
     return [g for g in groups if not g.startswith("hydra") and g != "protocol"]
 
 
-def group_options(group: str) -> List[str]:
-    opts = GlobalHydra.instance().config_loader().get_group_options(group)
-    return [o for o in opts if not o.endswith("_schema")]
+def group_options(group: str, search: Iterable[str] = ()) -> List[str]:
+    """A group's options in our tree, plus those under ``search`` (hydra.searchpath's file:// folders)."""
+    opts = set(GlobalHydra.instance().config_loader().get_group_options(group))
+    for root in search:
+        folder = Path(root[len("file://"):] if root.startswith("file://") else root) / group
+        if folder.is_dir():
+            opts.update(p.stem for p in folder.glob("*.yaml"))
+    return sorted(o for o in opts if not o.endswith("_schema"))
+
+
+def _search_paths(overrides: List[str]) -> List[str]:
+    """The folders a user adds with hydra.searchpath=[...] (Hydra composes from them too)."""
+    found = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
+    if not found:
+        return []
+    value = OverridesParser.create().parse_overrides(found[-1:])[0].value()
+    return [str(v) for v in (value if isinstance(value, list) else [value])]
 
 
 def overrides_of(argv: Iterable[str]) -> List[str]:
@@ -83,7 +97,7 @@ def _require_options(key: str, values, options, null_ok: bool = True) -> None:
             raise ConfigError(f"unknown {key} '{v}'{suggest(v, options)}; valid choices: {', '.join(options)}")
 
 
-def _check_groups(parsed) -> None:
+def _check_groups(parsed, search=()) -> None:
     groups = user_groups()
     for ov in parsed:
         key = ov.get_key_element().lstrip("+~")
@@ -91,8 +105,8 @@ def _check_groups(parsed) -> None:
             continue
         if key in APPENDED_GROUPS and not ov.get_key_element().startswith("+"):
             raise ConfigError(f"{key} is appended to the defaults, write +{ov.input_line} "
-                              f"(valid choices: {', '.join(group_options(key))})")
-        options = group_options(key)
+                              f"(valid choices: {', '.join(group_options(key, search))})")
+        options = group_options(key, search)
         values = list(ov.sweep_string_iterator()) if ov.is_sweep_override() else [ov.get_value_element_as_str()]
         _require_options(key, values, options)
 
@@ -159,16 +173,17 @@ def unwritable(path: Path) -> str | None:
 def precheck(argv: List[str], config_dir: str) -> None:
     overrides = overrides_of(argv)
     task_overrides = [o for o in overrides if not o.lstrip("+~").startswith("hydra")]
+    searchpath = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
         _check_hydra_overrides([o for o in overrides if o.lstrip("+~").startswith("hydra")], config_dir)
         try:
             parsed = OverridesParser.create().parse_overrides(task_overrides)
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
-        _check_groups(parsed)
+        _check_groups(parsed, _search_paths(searchpath))
         for overrides in _compositions(parsed):
             try:
-                cfg = compose("config", overrides=overrides)
+                cfg = compose("config", overrides=searchpath + overrides)
             except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
                 raise ConfigError(_one_line(err)) from None
             validate(cfg)

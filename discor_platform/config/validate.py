@@ -6,7 +6,7 @@ import dataclasses
 from omegaconf import DictConfig, OmegaConf
 
 from discor_platform.config.errors import ConfigError, require_choice, suggest
-from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS
+from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
 REPLAY_DEVICES = ("auto", "host", "device")  # replay/device.py
@@ -16,6 +16,8 @@ WANDB_MODES = ("offline", "online", "disabled")  # wandb.init(mode=...)
 def check_known_keys(node: DictConfig, path: str = "") -> None:
     """Every key must be a field of the node's schema; catches `+typo=` additions too."""
     schema = OmegaConf.get_type(node)
+    if not dataclasses.is_dataclass(schema) and "_target_" in node:
+        return  # a plug-in's node (its yaml names the class): its keys are the class's to read
     if not dataclasses.is_dataclass(schema):
         raise ConfigError(f"config node '{path or '<root>'}' has no schema; its yaml must name one in its defaults")
     fields = {f.name for f in dataclasses.fields(schema)}
@@ -125,8 +127,32 @@ FUSED_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.fusable)
 
 
 def _schema(node):
-    """The structured-config class of a composed node (its yaml names it)."""
-    return OmegaConf.get_type(node)
+    """The class that says what a composed node supports: its structured-config class (its
+    yaml names it), or for a training distribution from outside the package the class its
+    yaml's ``_target_`` names, whose ClassVars default to WeightingConfig's."""
+    target = node.get("_target_") if OmegaConf.is_dict(node) else None
+    if target is None:
+        return OmegaConf.get_type(node)
+    from hydra.utils import get_class
+
+    try:
+        cls = get_class(str(target))
+    except Exception as err:  # noqa: BLE001 (whatever the import raised: one line)
+        raise ConfigError(f"algo.weighting._target_={target!r} cannot be imported ({type(err).__name__}: "
+                          f"{str(err).splitlines()[0] if str(err) else 'no message'}); give module.Class "
+                          "on the Python path") from None
+    return _Capabilities(cls)
+
+
+class _Capabilities:
+    """A plug-in weighting class's ClassVars (needs_model, sources, on_device, fusable), else
+    WeightingConfig's defaults."""
+
+    def __init__(self, cls):
+        self.cls = cls
+
+    def __getattr__(self, name):
+        return getattr(self.cls, name, getattr(WeightingConfig, name))
 
 
 def check_sources(cfg: DictConfig) -> None:

@@ -19,7 +19,15 @@ from omegaconf import OmegaConf
 
 def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
     """The online loop's distribution; ``mdp``: the exact model of a tabular env (None
-    elsewhere). Exact-mode FQI's are weighting/exact.py's."""
+    elsewhere). Exact-mode FQI's are weighting/exact.py's. A distribution from outside the
+    package is one Python file and one yaml under algo/weighting/ whose ``_target_`` names its
+    class (Hydra's convention), built as cls(cfg, agent=, replay=, total_steps=, device=, mdp=);
+    its ClassVars say what it supports (config/weighting_schema.py's, which are its defaults)."""
+    if cfg.get("_target_") is not None:
+        from hydra.utils import get_class
+
+        return get_class(cfg._target_)(cfg, agent=agent, replay=replay, total_steps=total_steps, device=device,
+                                        mdp=mdp)
     if getattr(OmegaConf.get_type(cfg), "needs_model", False):  # validation leaves only the sampled-mode ones here
         from discor_platform.weighting.tabular_sampled import TabularSampled
 
