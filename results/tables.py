@@ -73,6 +73,23 @@ def main() -> None:
                 ("delta_spearman", "mean", "Spearman(Delta_k, |Q_k - Q*|), mean over iterations"),
                 ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
             out += [f"## tabular_exact: {what}", "", per_env_table("tabular_exact", metric, order, reduce=reduce), ""]
+    if (HERE / "tabular_discor_variants" / "evaluations.csv.gz").is_file():
+        for metric, reduce, what in (
+                ("normalized_return_smoothed", "last", "final smoothed normalised return"),
+                ("value_error", "last", "final value error E_k"),
+                ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over iterations"),
+                ("delta_spearman", "mean", "Spearman(Delta_k, |Q_k - Q*|), mean over iterations"),
+                ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
+            out += [f"## tabular_discor_variants (why exact DisCor trails uniform): {what}", "",
+                    per_env_table("tabular_discor_variants", metric, reduce=reduce), ""]
+    if (HERE / "tabular_sampled" / "evaluations.csv.gz").is_file():
+        for metric, reduce, what in (
+                ("normalized_return_smoothed", "last", "final smoothed normalised return (Fig. 5, 10)"),
+                ("value_error", "last", "final value error E_k"),
+                ("value_error", "mean", "value error E_k, mean over the 300 iterations")):
+            out += [f"## tabular_sampled (sampled mode, 3 MDPs, entropy 0.01): {what}", "",
+                    per_env_table("tabular_sampled", metric, ["uniform", "per", "discor", "discor_oracle"],
+                                  reduce=reduce), ""]
     if (HERE / "tabular_motivation" / "evaluations.csv.gz").is_file():
         for metric in ("value_error", "return_mean"):
             out += [f"## tabular_motivation (Fig. 3, grid16randomobs): final {metric}", "",
