@@ -158,7 +158,7 @@ def _outputs(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, wandb
         run_id = info.data.get("wandb_run_id") or uuid.uuid4().hex[:12]
         info.update(wandb_run_id=run_id)
         name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
-        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True), name,
+        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True, enum_to_str=True), name,
                                reinit=wandb_reinit))
     return checkpointer, eval_log, train_log, sinks
 

@@ -61,7 +61,7 @@ def identity(cfg) -> dict:
             elif _is_identity(key):
                 flat[key] = v
 
-    walk(OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg)
+    walk(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True) if isinstance(cfg, DictConfig) else cfg)
     return flat
 
 

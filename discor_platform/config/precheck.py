@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import os
+import re
 from pathlib import Path
 from typing import Iterable, List
 
@@ -75,6 +76,10 @@ def _one_line(err: Exception) -> str:
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
         leaf = str(cause.full_key).rsplit(".", 1)[-1]
         return f"unknown key '{cause.full_key}'{suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
+    choice = re.match(r"Invalid value '(.*)', expected one of \[(.*)\]", str(cause).splitlines()[0]) if cause else None
+    if isinstance(cause, ValidationError) and choice:  # an Enum field (config/choices.py)
+        value, options = choice.group(1), choice.group(2).split(", ")
+        return f"{cause.full_key}={value!r} is not valid{suggest(value, options)}; valid choices: {', '.join(options)}"
     if isinstance(cause, OmegaConfBaseException):
         key = getattr(cause, "full_key", None)
         first = str(cause).splitlines()[0]

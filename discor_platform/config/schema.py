@@ -11,6 +11,8 @@ from typing import Any, ClassVar, List, Optional, Tuple
 
 from omegaconf import MISSING
 
+from discor_platform.config.choices import DQNOptimizer, ErrorNextAction, FQINetwork, FQIOptimizer, Source
+
 from discor_platform.config.weighting_schema import (  # noqa: F401  (re-exported: one place to import from)
     WEIGHTING_SCHEMAS, DisCorConfig, DisCorOracleConfig, OnPolicyConfig, PERConfig, ReplayMixtureConfig,
     UniformSAConfig, UniformWeightingConfig, WeightingConfig)
@@ -69,7 +71,7 @@ class DQNConfig(AlgoConfig):
     # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
     # square from 1; agents/rmsprop.py) | rmsprop_torch: torch's RMSprop (eps outside the
     # root, mean square from 0), same decay and eps | adam
-    optimizer: str = "rmsprop"
+    optimizer: DQNOptimizer = DQNOptimizer.rmsprop
     lr: float = 2.5e-4            # the paper's "0.0025" is a typo for 0.00025
     rms_decay: float = 0.95
     rms_eps: float = 1e-5
@@ -91,7 +93,7 @@ class DQNConfig(AlgoConfig):
     # Algorithm 3 (deep RL) writes E_{a~pi(.|s')}, and App. H.1: "in a discrete action
     # domain, the policy is just given by a greedy maximization of the online Q-network"
     # (online). Greedy, or Boltzmann at soft_temperature > 0, then summed over actions exactly.
-    error_next_action: str = "online"
+    error_next_action: ErrorNextAction = ErrorNextAction.online
 
 
 @dataclass
@@ -103,9 +105,9 @@ class FQIConfig(AlgoConfig):
     gamma: float = 0.95
     batch_size: int = 1           # unused: every (s, a) is in each fit
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
-    network: str = "mlp"          # mlp on the features | tabular (a linear layer on a one-hot of s)
+    network: FQINetwork = FQINetwork.mlp  # mlp on the features | tabular (a linear layer on a one-hot of s)
     lr: float = 5e-3              # kept across iterations, as is the optimiser's state
-    optimizer: str = "adam"       # adam | rmsprop (torch defaults besides lr)
+    optimizer: FQIOptimizer = FQIOptimizer.adam  # adam | rmsprop (torch defaults besides lr)
     huber: bool = False           # Huber (delta 1) projection loss; false: squared error (Fu et al.)
     # Entropy weight alpha of the soft backup and of the Boltzmann policy (Q* uses the same).
     soft_temperature: float = 0.01
@@ -172,7 +174,7 @@ class AtariEnvConfig(EnvConfig):
 class TrainerConfig:
     # online: step environments (every suite); exact: every (s, a) of a tabular MDP, one
     # trainer step = one FQI iteration (algo=fqi).
-    source: str = "online"
+    source: Source = Source.online
     total_steps: int = 100_000        # environment steps, summed over env.num_envs
     warmup_steps: int = 5_000         # uniform-random actions before learning starts
     # Gradient steps per environment step; fractions space them out (DQN: 0.25).

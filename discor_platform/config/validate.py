@@ -66,17 +66,10 @@ def check_ranges(cfg: DictConfig) -> None:
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
     if a.name == "dqn":
-        _require(a.optimizer in ("rmsprop", "rmsprop_torch", "adam"),
-                 f"algo.optimizer={a.optimizer!r}; valid choices: rmsprop, rmsprop_torch, adam")
-        _require(a.error_next_action in ("online", "target"),
-                 f"algo.error_next_action={a.error_next_action!r}; valid choices: online, target")
         for key in ("eps_start", "eps_end", "eval_eps"):
             _require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
         _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
-    _require(t.source in ("online", "exact"), f"trainer.source={t.source!r}; valid choices: online, exact")
     if a.name == "fqi":
-        _require(a.network in ("mlp", "tabular"), f"algo.network={a.network!r}; valid choices: mlp, tabular")
-        _require(a.optimizer in ("adam", "rmsprop"), f"algo.optimizer={a.optimizer!r}; valid choices: adam, rmsprop")
         _require(a.n_step == 1, f"algo=fqi backs up exactly one step; algo.n_step must be 1, got {a.n_step}")
         _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
         _require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
@@ -97,23 +90,11 @@ def check_weighting(w) -> None:
         _require(w.alpha >= 0, f"algo.weighting.alpha must be >= 0, got {w.alpha}")
         _require(0.0 <= w.beta0 <= 1.0, f"algo.weighting.beta0 must be in [0, 1], got {w.beta0}")
         _require(w.eps > 0, f"algo.weighting.eps must be > 0, got {w.eps}")
-        _require(w.critic_reduce in ("mean", "max"),
-                 f"algo.weighting.critic_reduce={w.critic_reduce!r}; valid choices: mean, max")
         _require(w.beta_anneal_steps is None or w.beta_anneal_steps >= 1,
                  f"algo.weighting.beta_anneal_steps must be >= 1 or null, got {w.beta_anneal_steps}")
     if w.name in ("discor", "discor_oracle"):
         _require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
         _require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
-        _require(w.output in ("linear", "softplus", "relu"),
-                 f"algo.weighting.output={w.output!r}; valid choices: linear, softplus, relu")
-        _require(w.nstep_discount in ("power", "plain"),
-                 f"algo.weighting.nstep_discount={w.nstep_discount!r}; valid choices: power, plain")
-        _require(w.exact_base in ("uniform", "replay"),
-                 f"algo.weighting.exact_base={w.exact_base!r}; valid choices: uniform, replay")
-        _require(w.delta_init in ("zero", "true_error"),
-                 f"algo.weighting.delta_init={w.delta_init!r}; valid choices: zero, true_error")
-        _require(w.next_actions in ("shared", "independent"),
-                 f"algo.weighting.next_actions={w.next_actions!r}; valid choices: shared, independent")
         _require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
         _require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
 

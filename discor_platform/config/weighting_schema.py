@@ -8,6 +8,9 @@ from typing import ClassVar, Optional, Tuple
 
 from omegaconf import MISSING
 
+from discor_platform.config.choices import (CriticReduce, DeltaInit, ErrorOutput, ExactBase, NextActions,
+                                             NStepDiscount)
+
 
 @dataclass
 class WeightingConfig:
@@ -43,7 +46,7 @@ class PERConfig(WeightingConfig):
     beta_anneal_steps: Optional[int] = None
     eps: float = 1e-6
     # Twin critics: one priority from the mean (or max) of their |delta|.
-    critic_reduce: str = "mean"
+    critic_reduce: CriticReduce = CriticReduce.mean
 
 
 @dataclass
@@ -59,24 +62,24 @@ class DisCorConfig(WeightingConfig):
     fixed_tau: bool = False       # ablation: keep tau = tau_init (the paper: worse)
     use_online_error_model: bool = False  # ablation: Delta instead of Delta_bar in the weights
     uniform_warmup_updates: int = 0       # uniform weights for the first N learning steps
-    output: str = "linear"        # linear | softplus | relu: the error model's output transform
+    output: ErrorOutput = ErrorOutput.linear  # linear | softplus | relu: the error model's output transform
     # None: the Q-function's learning rate (App. H.2).
     lr: Optional[float] = None
     # With n-step returns, bootstrap the error with gamma^n (power) or plain gamma.
-    nstep_discount: str = "power"
+    nstep_discount: NStepDiscount = NStepDiscount.power
     # Tabular exact mode only: the base distribution b that the weights re-weight. uniform:
     # Unif(s, a), App. F.1's "provided with all transitions in the replay buffer and simply
     # chooses a weighting on them"; replay: Algorithm 1's buffer mu, here the mean of all
     # past d^{pi_j} (exact mode's `replay`). The paper does not settle it (tabular.md s. 7).
-    exact_base: str = "uniform"
+    exact_base: ExactBase = ExactBase.uniform
     # Tabular exact mode only: Delta_0. zero: Algorithm 1's Delta_0 = 0; true_error: the true
     # initial error |Q_0 - Q*| (a diagnostic, it needs Q*): is Delta_0 = 0 what DisCor lacks?
-    delta_init: str = "zero"
+    delta_init: DeltaInit = DeltaInit.zero
     # SAC: the next actions a' ~ pi(.|s') at which Delta_bar(s', a') enters the weights and the
     # error target. shared: the critic target's own a' serves both (the paper's E_{a'~pi}; one
     # actor pass and one B-row Delta_bar pass); independent: two fresh samples a'', a''' besides
     # it (what the public ports do). DQN takes pi(.|s') exactly, so both read the same there.
-    next_actions: str = "independent"
+    next_actions: NextActions = NextActions.independent
 
 
 @dataclass

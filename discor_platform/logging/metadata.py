@@ -83,7 +83,7 @@ class RunInfo:
         )
         weighting = cfg.algo.get("weighting") or {}
         if "next_actions" in weighting and cfg.algo.get("name") == "sac":  # which DisCor-SAC reading ran
-            fields["discor_next_actions"] = weighting["next_actions"]
+            fields["discor_next_actions"] = str(weighting["next_actions"])
         if first:
             fields["start_time"] = fields["last_start"]
             fields["starts"] = 1
