@@ -15,7 +15,6 @@ from omegaconf import DictConfig
 from discor_platform.agents import make_agent
 from discor_platform.envs import make_env, prepare_env, spec_of
 from discor_platform.evaluation.tabular import TabularEvaluator
-from discor_platform.logging.metadata import RunInfo
 from discor_platform.loop import Loop
 from discor_platform.weighting.exact import make_exact_weighting
 
@@ -30,7 +29,7 @@ class ExactFQI(Loop):
         self.record_update(info, weights)
 
 
-def build_exact(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, device, outputs):
+def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
     """(the loop, what must be closed) for exact mode; ``outputs()`` (lane.py) makes the
     checkpointer, CSV logs and sinks that every loop has."""
     prepare_env(cfg.env, cfg.seed, run_dir)

@@ -17,8 +17,8 @@ from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported
 from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
 from discor_platform.evaluation.episodes import EpisodeEvaluator
-from discor_platform.exact_fqi import build_exact
 from discor_platform.evaluation.tabular import TabularEvaluator
+from discor_platform.exact_fqi import build_exact
 from discor_platform.logging.csv_sink import CSVSink
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.replay.device import DeviceReplay
@@ -113,7 +113,7 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
     device = _device(cfg.device)
     outputs = lambda: _outputs(cfg, run_dir, info, choices, wandb_reinit)  # noqa: E731
     if cfg.trainer.source == "exact":
-        loop, closers = build_exact(cfg, run_dir, info, choices, device, outputs)
+        loop, closers = build_exact(cfg, run_dir, device, outputs)
     else:
         loop, closers = _build_online(cfg, run_dir, device, outputs)
     loop.heartbeat = lambda: info.update(heartbeat=now())
@@ -158,8 +158,8 @@ def _outputs(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, wandb
         run_id = info.data.get("wandb_run_id") or uuid.uuid4().hex[:12]
         info.update(wandb_run_id=run_id)
         name = "/".join(str(choices.get(k)) for k in ("env", "algo")) + f"/seed{cfg.seed}"
-        sinks.append(WandbSink(cfg.logger, run_dir, run_id, OmegaConf.to_container(cfg, resolve=True, enum_to_str=True), name,
-                               reinit=wandb_reinit))
+        config = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+        sinks.append(WandbSink(cfg.logger, run_dir, run_id, config, name, reinit=wandb_reinit))
     return checkpointer, eval_log, train_log, sinks
 
 

@@ -16,9 +16,9 @@ WANDB_MODES = ("offline", "online", "disabled")  # wandb.init(mode=...)
 def check_known_keys(node: DictConfig, path: str = "") -> None:
     """Every key must be a field of the node's schema; catches `+typo=` additions too."""
     schema = OmegaConf.get_type(node)
-    if not dataclasses.is_dataclass(schema) and "_target_" in node:
-        return  # a plug-in's node (its yaml names the class): its keys are the class's to read
     if not dataclasses.is_dataclass(schema):
+        if "_target_" in node:
+            return  # a plug-in's node (its yaml names the class): its keys are the class's to read
         raise ConfigError(f"config node '{path or '<root>'}' has no schema; its yaml must name one in its defaults")
     fields = {f.name for f in dataclasses.fields(schema)}
     for key in node.keys():
