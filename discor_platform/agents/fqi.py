@@ -84,7 +84,23 @@ class FQI:
         """One FQI iteration: project onto ``y`` under ``weights`` (sum 1), then Q_{k+1}.
         ``refit(f, y) -> weights``: fit-dependent weights (exact PER), recomputed from the
         current fit every ``weight_refresh_every`` steps. Returns (metrics, the last weights)."""
-        w, prev, steps = weights.reshape(-1), None, 0
+        # A converged full-batch fit drives Adam's second moments subnormal, many times slower
+        # on x86: flush them to zero during the projection only (evaluation stays IEEE).
+        torch.set_flush_denormal(True)
+        try:
+            value, steps, w = self._project(y, weights.reshape(-1), refit)
+        finally:
+            torch.set_flush_denormal(False)  # torch's default
+        self.table = self._fit_table()
+        q = torch.as_tensor(self.table, dtype=torch.float32, device=self.device).reshape(-1)
+        info = {"project_loss": torch.tensor(value), "fit_steps": torch.tensor(float(steps)),
+                "q_mean": q.mean(), "target_mean": y.mean(), "abs_td_mean": (q - y).abs().mean(),
+                "td_error": (q - y)[None], "q": q[None], "target": y}
+        return info, w
+
+    def _project(self, y, w, refit) -> Tuple[float, int, torch.Tensor]:
+        """The projection's full-batch steps: (last loss, steps taken, last weights)."""
+        prev, steps = None, 0
         for t in range(self.cfg.max_project_steps):
             pred = self.q(self.inputs).reshape(-1)
             if refit is not None and t > 0 and t % self.cfg.weight_refresh_every == 0:
@@ -99,12 +115,7 @@ class FQI:
             if self._stop(t, value, prev):
                 break
             prev = value
-        self.table = self._fit_table()
-        q = torch.as_tensor(self.table, dtype=torch.float32, device=self.device).reshape(-1)
-        info = {"project_loss": torch.tensor(value), "fit_steps": torch.tensor(float(steps)),
-                "q_mean": q.mean(), "target_mean": y.mean(), "abs_td_mean": (q - y).abs().mean(),
-                "td_error": (q - y)[None], "q": q[None], "target": y}
-        return info, w
+        return value, steps, w
 
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "opt": self.opt.state_dict(), "rtol_latched": self.rtol_latched}
