@@ -1,15 +1,20 @@
 """Tabular exact mode: (1) the exact operators, sparse (as shipped) against a dense einsum
-baseline in the same process, medians of repeats; (2) the wall time of one exact-mode run
+baseline in the same process, medians of repeats; (2) the projection (FQI's full-batch Adam
+steps) with subnormals flushed to zero (as shipped) against IEEE arithmetic, from the same
+converged state, interleaved, and each against its fp32 matmul floor (the step's matmul
+FLOPs at the measured rate of its largest product); (3) the wall time of one exact-mode run
 per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep runs
 them), and the whole ``experiment=tabular_exact`` sweep extrapolated from them:
 sum over (MDP, distribution) x (2 entropies x 4 seeds) / 2 cores.
 
     python benchmarks/tabular_exact.py [--mdps cliffwalk,grid16randomobs] [--iterations 300]
            [--distributions onpolicy,replay,uniform,per,discor,discor_oracle] [--repeats 5]
+           [--skip-runs]
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import csv
 import statistics
 import subprocess
@@ -19,7 +24,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
+from hydra import compose, initialize_config_dir
 
+from discor_platform.__main__ import config_dir
+from discor_platform.agents import make_agent
+from discor_platform.config.schema import register
+from discor_platform.envs import make_env, spec_of
 from discor_platform.tabular import MDP_NAMES, build_mdp
 from discor_platform.tabular.mdp import backup, boltzmann, visitation
 
@@ -60,6 +71,51 @@ def operators(names, repeats: int) -> None:
               f"   d^pi {sv * 1e3:7.3f} ms ({dv / sv:6.1f}x)")
 
 
+def _matmul_rate(rows: int, width: int, repeats: int) -> float:
+    """FLOP/s of the step's largest product, [rows, width] x [width, width] in fp32."""
+    a, b = torch.randn(rows, width), torch.randn(width, width)
+    for _ in range(10):
+        a @ b
+    return 2 * rows * width * width / _median_time(lambda: [a @ b for _ in range(20)], repeats) * 20
+
+
+def projection(names, repeats: int, iterations: int) -> None:
+    """Subnormals appear late (a dead unit's first moment decays by 0.9 a step), so each repeat
+    is a whole run's projections from the same initial network."""
+    print(f"\nprojection of a {iterations}-iteration run (uniform weights, 1 thread, median of {repeats}):")
+    torch.set_num_threads(1)
+    register()
+    for name in names:
+        with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+            cfg = compose("config", overrides=[f"env={name}", "algo=fqi", "trainer=exact"])
+        probe = make_env(cfg.env, 0, train=False)
+        mdp = probe.unwrapped.mdp
+        torch.manual_seed(0)
+        agent = make_agent(cfg.algo, spec_of(cfg.env, probe), torch.device("cpu"), cfg.trainer, mdp,
+                           cfg.precision, cfg.compile)
+        w = torch.full((mdp.n_states * mdp.n_actions,), 1.0 / (mdp.n_states * mdp.n_actions))
+        state = copy.deepcopy(agent.state_dict())
+        per_step = {False: [], True: []}
+        for _ in range(repeats):
+            for ftz in (False, True):
+                agent.load_state_dict(copy.deepcopy(state))
+                agent.flush_subnormals = ftz
+                t0, steps = time.perf_counter(), 0
+                for _ in range(iterations):
+                    steps += int(agent.fit(agent.targets(), w)[0]["fit_steps"])
+                per_step[ftz].append((time.perf_counter() - t0) / steps)
+        S, A, d, h = mdp.n_states, mdp.n_actions, mdp.features.shape[1], list(cfg.algo.hidden_sizes)
+        assert len(h) == 2 and h[0] == h[1], "the floor below assumes two equal hidden layers"
+        # forward and weight gradients of all 3 layers, input gradients of the top 2
+        flops = 2 * S * (2 * d * h[0] + 3 * h[0] * h[1] + 3 * h[1] * A)
+        floor = flops / _matmul_rate(S, h[0], repeats)
+        ieee, flushed = statistics.median(per_step[False]), statistics.median(per_step[True])
+        print(f"  {name:20s} S={S:5d}  IEEE {ieee * 1e3:6.3f} ms/step, flushed {flushed * 1e3:6.3f} ms/step "
+              f"({ieee / flushed:4.2f}x); matmul floor {floor * 1e3:6.3f} ms: flushed is {flushed / floor:4.1f}x it",
+              flush=True)
+        probe.close()
+
+
 def runs(names, distributions, iterations: int) -> None:
     print(f"\none exact-mode run ({iterations} iterations, entropy 0.01, seed 0, 1 thread) through the CLI:")
     total = 0.0
@@ -91,6 +147,7 @@ def main() -> None:
     args = ap.parse_args()
     names = args.mdps.split(",")
     operators(names, args.repeats)
+    projection(names, args.repeats, args.iterations)
     if not args.skip_runs:
         runs(names, args.distributions.split(","), args.iterations)
 

@@ -225,6 +225,21 @@ def test_projection_stopping_and_the_rtol_latch():
     assert [int(i["fit_steps"]) for i in _run(agent, _weighting("uniform", agent, mdp), mdp, 2)] == [300, 300]
 
 
+def test_subnormals_are_flushed_inside_the_projection_only():
+    """The fit flushes subnormals (for speed) and leaves IEEE arithmetic to everything else,
+    whose Q-function it returns the same: 60 iterations of cliffwalk with and without."""
+    tiny = torch.tensor([1e-39])  # a float32 subnormal
+    mdp = build_mdp("cliffwalk")
+    tables = []
+    for flush in (True, False):
+        agent = _fqi(mdp)
+        agent.flush_subnormals = flush
+        _run(agent, _weighting("uniform", agent, mdp), mdp, 60)
+        assert (tiny * 1.0).item() > 0  # restored after every fit
+        tables.append(agent.q_table())
+    assert np.array_equal(tables[0], tables[1])
+
+
 def test_exact_evaluation_of_q_star_is_normalised_to_one():
     mdp = build_mdp("grid16randomsparse")
     ev = TabularEvaluator(mdp, "g", 0.95, 0.01, legacy_rollouts=True)

@@ -29,6 +29,7 @@ Q_CLIP = 1e5
 
 class FQI:
     n_critics = 1
+    flush_subnormals = True  # False: IEEE throughout (benchmarks/tabular_exact.py's baseline)
 
     def __init__(self, cfg, spec, device: torch.device, mdp):
         self.cfg, self.mdp, self.device = cfg, mdp, device
@@ -86,7 +87,7 @@ class FQI:
         current fit every ``weight_refresh_every`` steps. Returns (metrics, the last weights)."""
         # A converged full-batch fit drives Adam's second moments subnormal, many times slower
         # on x86: flush them to zero during the projection only (evaluation stays IEEE).
-        torch.set_flush_denormal(True)
+        torch.set_flush_denormal(self.flush_subnormals)
         try:
             value, steps, w = self._project(y, weights.reshape(-1), refit)
         finally:
