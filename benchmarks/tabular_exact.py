@@ -2,20 +2,23 @@
 baseline in the same process, medians of repeats; (2) the projection (FQI's full-batch Adam
 steps) with subnormals flushed to zero (as shipped) against IEEE arithmetic, from the same
 converged state, interleaved, and each against its fp32 matmul floor (the step's matmul
-FLOPs at the measured rate of its largest product); (3) the wall time of one exact-mode run
+FLOPs at the measured rate of its largest product); with ``--floor-of RUNS``, the same floor
+for a whole finished sweep (its runs' Adam steps from train.csv, 2 cores); (3) the wall time of one exact-mode run
 per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep runs
 them), and the whole ``experiment=tabular_exact`` sweep extrapolated from them:
 sum over (MDP, distribution) x (2 entropies x 4 seeds) / 2 cores.
 
     python benchmarks/tabular_exact.py [--mdps cliffwalk,grid16randomobs] [--iterations 300]
            [--distributions onpolicy,replay,uniform,per,discor,discor_oracle] [--repeats 5]
-           [--skip-runs]
+           [--skip-runs] [--floor-of results/tabular_exact/runs]
 """
 from __future__ import annotations
 
 import argparse
 import copy
 import csv
+import gzip
+import io
 import statistics
 import subprocess
 import sys
@@ -26,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
@@ -79,6 +83,40 @@ def _matmul_rate(rows: int, width: int, repeats: int) -> float:
     return 2 * rows * width * width / _median_time(lambda: [a @ b for _ in range(20)], repeats) * 20
 
 
+def _step_flops(mdp, hidden) -> float:
+    """Matmul FLOPs of one full-batch Adam step of the (h, h) MLP: the forward and weight
+    gradients of all 3 layers, the input gradients of the top 2."""
+    (S, A), d = (mdp.n_states, mdp.n_actions), mdp.features.shape[1]
+    assert len(hidden) == 2 and hidden[0] == hidden[1], "two equal hidden layers"
+    h = hidden[0]
+    return 2 * S * (2 * d * h + 3 * h * h + 3 * h * A)
+
+
+def sweep_floor(root: Path, repeats: int) -> None:
+    """The fp32 matmul floor of a finished exact-mode sweep, from its runs' Adam steps."""
+    from discor_platform.analysis.collect import log_file
+
+    torch.set_num_threads(1)
+    seconds, runs, rates = 0.0, 0, {}
+    for run_json in sorted(root.rglob("run.json")):
+        run = run_json.parent
+        cfg = OmegaConf.load(run / ".hydra" / "config.yaml")
+        if cfg.algo.name != "fqi" or cfg.algo.network != "mlp" or cfg.trainer.source != "exact":
+            continue
+        mdp = build_mdp(cfg.env.name)
+        steps = sum(float(r["fit_steps"]) for r in csv.DictReader(io.StringIO(_read(log_file(run, "train.csv")))))
+        if mdp.n_states not in rates:
+            rates[mdp.n_states] = _matmul_rate(mdp.n_states, cfg.algo.hidden_sizes[0], repeats)
+        seconds += steps * _step_flops(mdp, list(cfg.algo.hidden_sizes)) / rates[mdp.n_states]
+        runs += 1
+    print(f"\nfp32 matmul floor of the {runs} exact-mode MLP runs under {root}: {seconds:.0f} core-seconds, "
+          f"{seconds / 2 / 60:.1f} min on 2 cores")
+
+
+def _read(path: Path) -> str:
+    return gzip.open(path, "rt").read() if path.suffix == ".gz" else path.read_text()
+
+
 def projection(names, repeats: int, iterations: int) -> None:
     """Subnormals appear late (a dead unit's first moment decays by 0.9 a step), so each repeat
     is a whole run's projections from the same initial network."""
@@ -104,13 +142,10 @@ def projection(names, repeats: int, iterations: int) -> None:
                 for _ in range(iterations):
                     steps += int(agent.fit(agent.targets(), w)[0]["fit_steps"])
                 per_step[ftz].append((time.perf_counter() - t0) / steps)
-        S, A, d, h = mdp.n_states, mdp.n_actions, mdp.features.shape[1], list(cfg.algo.hidden_sizes)
-        assert len(h) == 2 and h[0] == h[1], "the floor below assumes two equal hidden layers"
-        # forward and weight gradients of all 3 layers, input gradients of the top 2
-        flops = 2 * S * (2 * d * h[0] + 3 * h[0] * h[1] + 3 * h[1] * A)
-        floor = flops / _matmul_rate(S, h[0], repeats)
+        rate = _matmul_rate(mdp.n_states, cfg.algo.hidden_sizes[0], repeats)
+        floor = _step_flops(mdp, list(cfg.algo.hidden_sizes)) / rate
         ieee, flushed = statistics.median(per_step[False]), statistics.median(per_step[True])
-        print(f"  {name:20s} S={S:5d}  IEEE {ieee * 1e3:6.3f} ms/step, flushed {flushed * 1e3:6.3f} ms/step "
+        print(f"  {name:20s} S={mdp.n_states:5d}  IEEE {ieee * 1e3:6.3f} ms/step, flushed {flushed * 1e3:6.3f} ms/step "
               f"({ieee / flushed:4.2f}x); matmul floor {floor * 1e3:6.3f} ms: flushed is {flushed / floor:4.1f}x it",
               flush=True)
         probe.close()
@@ -144,7 +179,10 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--skip-runs", action="store_true")
+    ap.add_argument("--floor-of", type=Path, help="a finished sweep's runs: its fp32 matmul floor only")
     args = ap.parse_args()
+    if args.floor_of:
+        return sweep_floor(args.floor_of, args.repeats)
     names = args.mdps.split(",")
     operators(names, args.repeats)
     projection(names, args.repeats, args.iterations)
