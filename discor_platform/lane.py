@@ -34,7 +34,7 @@ from discor_platform.weighting import make_weighting
 def _device(name: str) -> torch.device:
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
+    return torch.device(str(name))
 
 
 def _seed_everything(cfg, n_threads: int) -> None:

@@ -11,6 +11,7 @@ from omegaconf import OmegaConf
 from discor_platform.__main__ import config_dir
 from discor_platform.config.schema import PERConfig, register
 from discor_platform.config.errors import ConfigError
+from discor_platform.config.precheck import precheck
 from discor_platform.config.validate import validate
 from discor_platform.logging.metadata import RunInfo
 from discor_platform.replay.device import DeviceReplay
@@ -168,8 +169,12 @@ def test_per_checkpoints_load_across_host_and_device():
 
 
 def _compose(tmp_path, overrides):
+    """Composed and validated as the CLI does (a value outside an Enum's choices is refused
+    at composition, worded by the pre-check)."""
+    overrides = ["experiment=smoke", "threads=1", "trainer.progress_bar=false", *overrides]
+    precheck(overrides, config_dir())
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        cfg = compose("config", overrides=["experiment=smoke", "threads=1", "trainer.progress_bar=false", *overrides])
+        cfg = compose("config", overrides=overrides)
     validate(cfg)
     return cfg
 

@@ -16,6 +16,11 @@ def _choices(name: str, *values: str):
     return Choice(name, [(v, v) for v in values])
 
 
+# the top level and logger (schema.py)
+Device = _choices("Device", "cpu", "cuda", "auto")
+ReplayDevice = _choices("ReplayDevice", "auto", "host", "device")  # replay/device.py
+Precision = _choices("Precision", "fp32", "bf16")  # agents/precision.py: what each means
+WandbMode = _choices("WandbMode", "offline", "online", "disabled")  # wandb.init(mode=...)
 # algo (schema.py)
 DQNOptimizer = _choices("DQNOptimizer", "rmsprop", "rmsprop_torch", "adam")
 ErrorNextAction = _choices("ErrorNextAction", "online", "target")

@@ -11,7 +11,8 @@ from typing import Any, ClassVar, List, Optional, Tuple
 
 from omegaconf import MISSING
 
-from discor_platform.config.choices import DQNOptimizer, ErrorNextAction, FQINetwork, FQIOptimizer, Source
+from discor_platform.config.choices import (
+    Device, DQNOptimizer, ErrorNextAction, FQINetwork, FQIOptimizer, Precision, ReplayDevice, Source, WandbMode)
 
 from discor_platform.config.weighting_schema import (  # noqa: F401  (re-exported: one place to import from)
     WEIGHTING_SCHEMAS, DisCorConfig, DisCorOracleConfig, OnPolicyConfig, PERConfig, ReplayMixtureConfig,
@@ -197,7 +198,7 @@ class LoggerConfig:
     wandb: bool = False
     wandb_project: str = "discor_platform"
     wandb_entity: Optional[str] = None
-    wandb_mode: str = "offline"       # offline works without an account
+    wandb_mode: WandbMode = WandbMode.offline  # offline works without an account
 
 
 @dataclass
@@ -206,13 +207,13 @@ class RunConfig:
     # > 0: train seeds seed .. seed+K-1 together in one process (or a list of seeds): the
     # fused networks of run.py; each seed writes its own single-run directory.
     seeds: Any = 0
-    device: str = "cpu"               # cpu | cuda | auto
+    device: Device = Device.cpu       # cpu | cuda | auto
     # where replay is sampled: auto (on a CUDA learner: its device, Atari's frames excepted;
     # else the host) | host | device (the learner's device: replay/device.py, Atari's frame
     # replay replay/device_frames.py; with uniform, PER, DisCor)
-    replay_device: str = "auto"
+    replay_device: ReplayDevice = ReplayDevice.auto
     # hidden layers' arithmetic: fp32 | bf16 (autocast; outputs, losses, weights stay fp32)
-    precision: str = "fp32"
+    precision: Precision = Precision.fp32
     # torch.compile the SAC update's forward passes (off by default: ~10-30 s to compile,
     # needs a C++ compiler on CPU; benchmarks/update_speed.py measures when it pays)
     compile: bool = False

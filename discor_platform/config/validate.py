@@ -5,12 +5,8 @@ import dataclasses
 
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform.config.errors import ConfigError, require_choice, suggest
+from discor_platform.config.errors import ConfigError, suggest
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
-
-PRECISIONS = ("fp32", "bf16")  # agents/precision.py: what each means
-REPLAY_DEVICES = ("auto", "host", "device")  # replay/device.py
-WANDB_MODES = ("offline", "online", "disabled")  # wandb.init(mode=...)
 
 
 def check_known_keys(node: DictConfig, path: str = "") -> None:
@@ -40,15 +36,11 @@ def _require(ok: bool, msg: str) -> None:
 
 def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
-    _require(cfg.device in ("cpu", "cuda", "auto"), f"device={cfg.device!r} is not valid; valid choices: cpu, cuda, auto")
-    require_choice("precision", cfg.precision, PRECISIONS, "a precision")
-    require_choice("replay_device", cfg.replay_device, REPLAY_DEVICES, "a replay device")
     _require(cfg.precision == "fp32" or a.name != "fqi",
              f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
     _require(not cfg.compile or a.name == "sac", f"compile=true is for the SAC agents; algo={a.name} runs eager")
     _require(cfg.threads >= 0, f"threads must be >= 0 (0 = chosen from the cores and their load), got {cfg.threads}")
     _require(cfg.seed >= 0, f"seed must be >= 0 (numpy's generators take non-negative seeds), got {cfg.seed}")
-    require_choice("logger.wandb_mode", cfg.logger.wandb_mode, WANDB_MODES, "a wandb mode")
     for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
     for key in ("warmup_steps", "updates_per_step"):

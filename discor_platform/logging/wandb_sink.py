@@ -14,7 +14,7 @@ class WandbSink:
             from discor_platform.config.errors import ConfigError
 
             raise ConfigError("logger=wandb needs wandb: pip install 'discor_platform[wandb]'") from None
-        self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=cfg.wandb_mode,
+        self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=str(cfg.wandb_mode),
                               id=run_id, resume="allow", dir=str(run_dir), config=config, name=name,
                               **({"reinit": reinit} if reinit else {}))
 
