@@ -6,6 +6,7 @@ percentile-bootstrap CI over seeds, n), and for the tabular suite the mean over 
 (each seed's mean over MDPs, then mean and CI over seeds)."""
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -19,13 +20,20 @@ from discor_platform.analysis.style import short_labels  # noqa: E402
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent  # the record's folder
 
 
-def finals(exp: str, metric: str, reduce: str = "last") -> pd.DataFrame:
-    """Each run's value of ``metric`` at its last evaluation (or its mean over evaluations)."""
+def finals(exp: str, metric: str, reduce: str = "last", part: str | None = None) -> pd.DataFrame:
+    """Each run's value of ``metric`` at its last evaluation (or its mean over evaluations);
+    with ``part`` (e.g. "soft_temperature=0.1"), only the configurations whose label has it,
+    labelled without it."""
     t = pd.read_csv(HERE / exp / "evaluations.csv.gz")
     t = t[t[metric].notna()].sort_values("step")
     grouped = t.groupby(["env", "config", "seed"], as_index=False)
     last = grouped.last() if reduce == "last" else grouped.agg({metric: "mean"})
-    return last.assign(label=last["config"].map(short_labels(t["config"].unique())))
+    last = last.assign(label=last["config"].map(short_labels(t["config"].unique())))
+    if part is None:
+        return last
+    pattern = rf"(^|, ){re.escape(part)}(?=,|$)"
+    last = last[last["label"].str.contains(pattern)]
+    return last.assign(label=last["label"].str.replace(pattern, "", regex=True).str.lstrip(", "))
 
 
 def cell(values) -> str:
@@ -34,8 +42,9 @@ def cell(values) -> str:
     return f"{v.mean():.2f} [{lo:.2f}, {hi:.2f}]"
 
 
-def per_env_table(exp: str, metric: str, order=None, mean_over_envs: bool = True, reduce: str = "last") -> str:
-    f = finals(exp, metric, reduce)
+def per_env_table(exp: str, metric: str, order=None, mean_over_envs: bool = True, reduce: str = "last",
+                  part: str | None = None) -> str:
+    f = finals(exp, metric, reduce, part)
     labels = order or sorted(f["label"].unique())
     labels = [lab for lab in labels if lab in set(f["label"])]
     n = f.groupby("label")["seed"].nunique()
@@ -72,7 +81,9 @@ def main() -> None:
                 ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over iterations"),
                 ("delta_spearman", "mean", "Spearman(Delta_k, |Q_k - Q*|), mean over iterations"),
                 ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
-            out += [f"## tabular_exact: {what}", "", per_env_table("tabular_exact", metric, order, reduce=reduce), ""]
+            for entropy in ("0.01", "0.1"):
+                out += [f"## tabular_exact, entropy {entropy}: {what}", "",
+                        per_env_table("tabular_exact", metric, order, reduce=reduce, part=f"soft_temperature={entropy}"), ""]
     if (HERE / "tabular_discor_variants" / "evaluations.csv.gz").is_file():
         for metric, reduce, what in (
                 ("normalized_return_smoothed", "last", "final smoothed normalised return"),
