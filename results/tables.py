@@ -31,7 +31,7 @@ def finals(exp: str, metric: str, reduce: str = "last", part: str | None = None)
     last = last.assign(label=last["config"].map(short_labels(t["config"].unique())))
     if part is None:
         return last
-    pattern = rf"(^|, ){re.escape(part)}(?=,|$)"
+    pattern = rf"(?:^|, ){re.escape(part)}(?=,|$)"
     last = last[last["label"].str.contains(pattern)]
     return last.assign(label=last["label"].str.replace(pattern, "", regex=True).str.lstrip(", "))
 
