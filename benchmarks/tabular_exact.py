@@ -1,7 +1,7 @@
 """Tabular exact mode: (1) the exact operators, sparse (as shipped) against a dense einsum
 baseline in the same process, medians of repeats; (2) the projection (FQI's full-batch Adam
-steps) with subnormals flushed to zero (as shipped) against IEEE arithmetic, from the same
-converged state, interleaved, and each against its fp32 matmul floor (the step's matmul
+steps) of a whole run with subnormals flushed to zero (as shipped) against IEEE arithmetic,
+from the same initial network, interleaved, and each against its fp32 matmul floor (the step's matmul
 FLOPs at the measured rate of its largest product); with ``--floor-of RUNS``, the same floor
 for a whole finished sweep (its runs' Adam steps from train.csv, 2 cores); (3) the wall time of one exact-mode run
 per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep runs
@@ -17,8 +17,6 @@ from __future__ import annotations
 import argparse
 import copy
 import csv
-import gzip
-import io
 import statistics
 import subprocess
 import sys
@@ -27,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
@@ -104,17 +103,13 @@ def sweep_floor(root: Path, repeats: int) -> None:
         if cfg.algo.name != "fqi" or cfg.algo.network != "mlp" or cfg.trainer.source != "exact":
             continue
         mdp = build_mdp(cfg.env.name)
-        steps = sum(float(r["fit_steps"]) for r in csv.DictReader(io.StringIO(_read(log_file(run, "train.csv")))))
+        steps = pd.read_csv(log_file(run, "train.csv"))["fit_steps"].sum()  # plain or gzipped
         if mdp.n_states not in rates:
             rates[mdp.n_states] = _matmul_rate(mdp.n_states, cfg.algo.hidden_sizes[0], repeats)
         seconds += steps * _step_flops(mdp, list(cfg.algo.hidden_sizes)) / rates[mdp.n_states]
         runs += 1
     print(f"\nfp32 matmul floor of the {runs} exact-mode MLP runs under {root}: {seconds:.0f} core-seconds, "
           f"{seconds / 2 / 60:.1f} min on 2 cores")
-
-
-def _read(path: Path) -> str:
-    return gzip.open(path, "rt").read() if path.suffix == ".gz" else path.read_text()
 
 
 def projection(names, repeats: int, iterations: int) -> None:
