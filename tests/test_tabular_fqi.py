@@ -129,6 +129,31 @@ def test_discor_started_from_the_true_initial_error_by_hand():
     assert not _weighting("discor", agent, mdp).delta.any()
 
 
+def test_discor_started_from_the_reward_bound_by_hand():
+    """delta_init=reward_bound: Delta_0 = max(hi - Q_0, Q_0 - lo) with Q*(s, a) bounded by
+    R(s, a) + gamma [R_min, R_max + alpha log A] / (1 - gamma). The chain, gamma 0.5, alpha 0:
+    lo = R, hi = R + 1; at (2, 1) R = 1, so [1, 2] (Q* = 2 there, by hand above)."""
+    mdp, gamma = _chain(), 0.5
+    Q0 = np.array([[0, 1], [1, 0], [0, 3]], float)
+    w = _weighting("discor", FixedAgent(Q0, gamma, 0.0), mdp, delta_init="reward_bound")
+    # hi - Q0 = [[1, 0], [0, 1], [1, -1]]; Q0 - lo = [[0, 1], [1, 0], [0, 2]]
+    np.testing.assert_allclose(w.delta, [[1, 1], [1, 1], [1, 2]])
+    # alpha = 0.2 widens hi by gamma alpha log 2 / (1 - gamma) = 0.2 log 2
+    w = _weighting("discor", FixedAgent(Q0, gamma, 0.2), mdp, delta_init="reward_bound")
+    np.testing.assert_allclose(w.delta[0, 0], 1 + 0.2 * np.log(2))
+
+
+@pytest.mark.parametrize("name,alpha", [("cliffwalk", 0.01), ("grid16randomsparse", 0.1), ("mountaincar", 0.1)])
+def test_the_reward_bound_is_above_the_true_initial_error(name, alpha):
+    mdp = build_mdp(name)
+    Q0 = np.random.default_rng(3).normal(scale=3.0, size=(mdp.n_states, mdp.n_actions))
+    agent = FixedAgent(Q0, 0.95, alpha)
+    bound = _weighting("discor", agent, mdp, delta_init="reward_bound").delta
+    true = _weighting("discor", agent, mdp, delta_init="true_error").delta
+    assert (bound >= true - 1e-9).all()
+    assert (bound > 0).all()
+
+
 def test_oracle_weights_by_an_independent_route():
     mdp = build_mdp("cliffwalk")
     gamma, alpha = 0.95, 0.1

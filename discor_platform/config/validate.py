@@ -155,8 +155,8 @@ def check_sources(cfg: DictConfig) -> None:
     if w.name == "discor" and source == "online":
         _require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (algo=fqi trainer=exact); "
                                             "online DisCor re-weights its replay batches")
-        _require(w.delta_init == "zero", "algo.weighting.delta_init=true_error is exact mode only (algo=fqi "
-                                         "trainer=exact): it needs Q*; online DisCor learns its error model")
+        _require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
+                                         "trainer=exact): it needs the MDP's model; online DisCor learns its error model")
 
 
 def _tabular_envs():

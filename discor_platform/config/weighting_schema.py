@@ -74,6 +74,7 @@ class DisCorConfig(WeightingConfig):
     exact_base: ExactBase = ExactBase.uniform
     # Tabular exact mode only: Delta_0. zero: Algorithm 1's Delta_0 = 0; true_error: the true
     # initial error |Q_0 - Q*| (a diagnostic, it needs Q*): is Delta_0 = 0 what DisCor lacks?
+    # reward_bound: an upper bound on |Q_0 - Q*| from R, gamma and alpha alone (no Q*).
     delta_init: DeltaInit = DeltaInit.zero
     # SAC: the next actions a' ~ pi(.|s') at which Delta_bar(s', a') enters the weights and the
     # error target. shared: the critic target's own a' serves both (the paper's E_{a'~pi}; one

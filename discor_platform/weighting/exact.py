@@ -13,7 +13,8 @@ Protocol (exact_fqi.py calls them in this order each iteration k):
                  the current fit every few projection steps (Fu et al.'s robust_prioritized)
   discor         b(s, a) exp(-gamma [P^{pi_k} Delta_k](s, a) / tau_k), with the exact error
                  recursion Delta_{k+1} = |Q_{k+1} - T Q_k| + gamma P^{pi_k} Delta_k, Delta_0 = 0
-                 (DisCor Algorithm 1; delta_init=true_error starts from |Q_0 - Q*| instead);
+                 (DisCor Algorithm 1; delta_init=true_error starts from |Q_0 - Q*| instead,
+                 delta_init=reward_bound from a bound on it that needs only R, gamma and alpha);
                  b = Unif(s, a) or the replay mixture (exact_base)
   discor_oracle  the same with Delta_k replaced by the true error |Q_k - Q*|
 tau_k is the mean of the exponent's argument under b (plus 1e-6), or tau_init when fixed_tau.
@@ -134,12 +135,24 @@ class ExactDisCor(ExactWeighting):
         self.tau = float(cfg.tau_init)
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
         self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
-        # Delta_0: Algorithm 1's zero, or the true initial error (a diagnostic; old configs lack the key)
-        start_true = getattr(cfg, "delta_init", "zero") == "true_error" and not oracle
-        self.delta = self._true_error() if start_true else np.zeros_like(self._base)
+        # Delta_0: Algorithm 1's zero, the true initial error (a diagnostic) or its Q*-free
+        # bound (old configs lack the key); the oracle reads the true error throughout
+        start = "zero" if oracle else str(getattr(cfg, "delta_init", "zero"))
+        self.delta = {"zero": lambda: np.zeros_like(self._base), "true_error": self._true_error,
+                      "reward_bound": self._error_bound}[start]()
 
     def _true_error(self) -> np.ndarray:
         return np.abs(self.agent.q_table() - self.mdp.q_star(self.agent.gamma, self.agent.temperature))
+
+    def _error_bound(self) -> np.ndarray:
+        """max(hi - Q_0, Q_0 - lo) >= |Q_0 - Q*|, with Q*(s, a) = R(s, a) + gamma E V*(s') in
+        [R(s, a) + gamma R_min / (1 - gamma), R(s, a) + gamma (R_max + alpha log A) / (1 - gamma)]
+        (the soft V lies between max_a Q and max_a Q + alpha log A)."""
+        R, gamma, alpha = self.mdp.R, self.agent.gamma, self.agent.temperature
+        lo = R + gamma * R.min() / (1 - gamma)
+        hi = R + gamma * (R.max() + alpha * np.log(self.mdp.n_actions)) / (1 - gamma)
+        q0 = self.agent.q_table()
+        return np.maximum(hi - q0, q0 - lo)
 
     def error_estimate(self) -> np.ndarray:
         """Delta for the current Q_k (the oracle's is the true error)."""
