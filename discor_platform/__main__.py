@@ -15,8 +15,8 @@ def config_dir() -> str:
     return str(shipped if (shipped / "config.yaml").exists() else here.parent / "conf")
 
 
-_SKIP_PRECHECK = {"--cfg", "-c", "--info", "-i", "--hydra-help", "--shell-completion", "-sc",
-                  "--version", "--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd"}
+# Hydra's flags that print instead of running, or that choose another config tree: no pre-check.
+_NO_PRECHECK = ("cfg", "info", "hydra_help", "shell_completion", "config_path", "config_name", "config_dir")
 
 
 def _fail(message: str) -> None:
@@ -72,13 +72,15 @@ def main() -> None:
     register()
     register_resolver()
     _register_slurm_launcher()
-    argv = sys.argv[1:]
-    if "--help" in argv or "-h" in argv:
+    from hydra._internal.utils import get_args_parser
+
+    args = get_args_parser().parse_args(sys.argv[1:])  # Hydra's own parser: its flags, its errors
+    if args.help:
         print_help(config_dir())
         return
-    if not _SKIP_PRECHECK.intersection(argv):
+    if not any(getattr(args, flag) for flag in _NO_PRECHECK):
         try:
-            precheck(argv, config_dir())
+            precheck(args.overrides, config_dir())
         except ConfigError as err:
             _fail(str(err))
     _job()

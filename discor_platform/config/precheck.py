@@ -18,10 +18,6 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 from discor_platform.config.errors import ConfigError, suggest
 from discor_platform.config.validate import validate
 
-# Hydra flags that take the next argument as a value.
-_FLAGS_WITH_VALUE = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
-                     "--cfg", "-c", "--package", "-p", "--experimental-rerun"}
-_FLAGS = {"-m", "--multirun", "-r", "--run", "--resolve"}
 # Composing the search path costs little; validating a product of sweeps could not.
 _MAX_COMPOSITIONS = 64
 
@@ -49,20 +45,6 @@ def _search_paths(overrides: List[str]) -> List[str]:
         return []
     value = OverridesParser.create().parse_overrides(found[-1:])[0].value()
     return [str(v) for v in (value if isinstance(value, list) else [value])]
-
-
-def overrides_of(argv: Iterable[str]) -> List[str]:
-    out, skip = [], False
-    for arg in argv:
-        if skip:
-            skip = False
-        elif arg in _FLAGS_WITH_VALUE:
-            skip = True
-        elif arg.startswith("-"):
-            continue
-        else:
-            out.append(arg)
-    return out
 
 
 def _one_line(err: Exception) -> str:
@@ -175,8 +157,8 @@ def unwritable(path: Path) -> str | None:
     return None
 
 
-def precheck(argv: List[str], config_dir: str) -> None:
-    overrides = overrides_of(argv)
+def precheck(overrides: List[str], config_dir: str) -> None:
+    """``overrides``: the command line's overrides, as Hydra's argument parser returns them."""
     task_overrides = [o for o in overrides if not o.lstrip("+~").startswith("hydra")]
     searchpath = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
