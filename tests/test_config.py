@@ -94,6 +94,8 @@ BAD = [
     (["seeds=[-1,2]"], "every seed must be >= 0"),
     (["logger=wandb", "logger.wandb_mode=bogus"], "valid choices: offline, online, disabled"),
     (["-m", "trainer.total_steps=100,-1"], "trainer.total_steps must be >= 1"),
+    (["-m", "seed=0,1", "seeds=[3,4]"], "seed is swept (0,1) while seeds= lists the seeds each job trains"),
+    (["experiment=gym", "seeds=[402,4688],[7215,5148]"], "fix seed to one value (e.g. seed=402)"),
 ]
 
 

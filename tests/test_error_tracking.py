@@ -47,8 +47,8 @@ def test_spearman_is_undefined_for_a_constant_estimate_and_averages_ties():
     assert total_variation([0.5, 0.5, 0], [0, 0.5, 0.5]) == pytest.approx(0.5)
 
 
-def _discor(agent, mdp, **kw):
-    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS["discor"])
+def _discor(agent, mdp, name="discor", **kw):
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS[name])  # its schema names its class
     for k, v in kw.items():
         cfg[k] = v
     return make_exact_weighting(cfg, agent, mdp, "cpu")

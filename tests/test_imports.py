@@ -121,3 +121,19 @@ def test_the_results_stage_imports_no_training_code(stage):
     bad = sorted(m for m in reached if m.startswith(TRAINING) and
                  any(m == t or m.startswith(t + ".") for t in TRAINING))
     assert bad == [], f"{stage} reaches training modules {bad}"
+
+
+def test_every_class_a_schema_names_imports_and_builds():
+    """The schemas name their implementations by string (config/schema.py, weighting_schema.py):
+    each must import, have ``build``, and exist exactly for the modes ``sources`` allows."""
+    from hydra.utils import get_class
+
+    from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS
+
+    for name, schema in ALGO_SCHEMAS.items():
+        assert callable(get_class(schema.agent_class).build), name
+    for name, schema in WEIGHTING_SCHEMAS.items():
+        for source, path in (("online", schema.online_class), ("exact", schema.exact_class)):
+            assert (path is not None) == (source in schema.sources), (name, source)
+            if path is not None:
+                assert callable(get_class(path).build), (name, path)

@@ -8,16 +8,9 @@ from __future__ import annotations
 
 
 def make_agent(cfg, spec, device, trainer_cfg, mdp=None, precision: str = "fp32", compile_: bool = False):
-    if cfg.name == "sac":
-        from discor_platform.agents.sac import SAC
+    """The agent its schema names (config/schema.py's ``agent_class``), built by its ``build``."""
+    from hydra.utils import get_class
+    from omegaconf import OmegaConf
 
-        return SAC(cfg, spec, device, precision, compile_)
-    if cfg.name == "dqn":
-        from discor_platform.agents.dqn import DQN
-
-        return DQN(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps, precision=precision)
-    if cfg.name == "fqi":
-        from discor_platform.agents.fqi import FQI
-
-        return FQI(cfg, spec, device, mdp)
-    raise ValueError(f"unknown agent {cfg.name!r}")  # unreachable after config validation
+    cls = get_class(OmegaConf.get_type(cfg).agent_class)
+    return cls.build(cfg, spec, device, trainer_cfg=trainer_cfg, mdp=mdp, precision=precision, compile_=compile_)

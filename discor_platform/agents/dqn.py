@@ -45,6 +45,10 @@ class DQN:
     resample_error_actions = False
     next_action_distribution = True
 
+    @classmethod
+    def build(cls, cfg, spec, device, *, trainer_cfg, precision, **parts):
+        return cls(cfg, spec, device, warmup_steps=trainer_cfg.warmup_steps, precision=precision)
+
     def __init__(self, cfg, spec, device: torch.device, warmup_steps: int = 0, precision: str = "fp32"):
         self.cfg, self.device, self.spec = cfg, device, spec
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic

@@ -31,6 +31,10 @@ class FQI:
     n_critics = 1
     flush_subnormals = True  # False: IEEE throughout (benchmarks/tabular_exact.py's baseline)
 
+    @classmethod
+    def build(cls, cfg, spec, device, *, mdp, **parts):
+        return cls(cfg, spec, device, mdp)
+
     def __init__(self, cfg, spec, device: torch.device, mdp):
         self.cfg, self.mdp, self.device = cfg, mdp, device
         self.gamma, self.temperature, self.q_lr = float(cfg.gamma), float(cfg.soft_temperature), float(cfg.lr)

@@ -44,6 +44,10 @@ class SAC:
     # DisCor's next actions are policy samples: its own (independent) or the target's (shared).
     resample_error_actions = True
 
+    @classmethod
+    def build(cls, cfg, spec, device, *, precision, compile_, **parts):
+        return cls(cfg, spec, device, precision, compile_)
+
     def __init__(self, cfg, spec, device: torch.device, precision: str = "fp32", compile_: bool = False):
         obs_dim, act_dim = int(np.prod(spec.obs_shape)), spec.action_dim
         self.obs_dim, self.act_dim, self.obs_shape = obs_dim, act_dim, tuple(spec.obs_shape)

@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
+from omegaconf import OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from discor_platform.config.errors import ConfigError, suggest
@@ -168,12 +169,26 @@ def precheck(overrides: List[str], config_dir: str) -> None:
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
-        for overrides in _compositions(parsed):
+        for i, overrides in enumerate(_compositions(parsed)):
             try:
                 cfg = compose("config", overrides=searchpath + overrides)
             except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
                 raise ConfigError(_one_line(err)) from None
             validate(cfg)
+            if i == 0 and OmegaConf.is_list(cfg.seeds):
+                _check_seed_sweep(parsed, compose("config", overrides=searchpath + overrides, return_hydra_config=True))
+
+
+def _check_seed_sweep(parsed, cfg) -> None:
+    """A list seeds=[...] names every seed its job trains, so a swept seed (on the command
+    line, or in a preset's hydra.sweeper.params) would train each list once per seed value."""
+    swept = [ov for ov in parsed if ov.get_key_element() == "seed"]
+    if not swept and "seed" in (cfg.hydra.sweeper.get("params") or {}):
+        swept = OverridesParser.create().parse_overrides([f"seed={cfg.hydra.sweeper.params.seed}"])
+    if swept and swept[-1].is_sweep_override():
+        values = ",".join(swept[-1].sweep_string_iterator())
+        raise ConfigError(f"seed is swept ({values}) while seeds= lists the seeds each job trains, so every list "
+                          f"would run once per seed; fix seed to one value (e.g. seed={values.split(',')[0]})")
 
 
 def print_help(config_dir: str) -> None:

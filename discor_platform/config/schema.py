@@ -25,6 +25,7 @@ class AlgoConfig:
     # What the agent supports (config/validate.py reads them; not config keys).
     action_types: ClassVar[Tuple[str, ...]] = ()  # the action spaces it can act in
     fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
+    agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
     gamma: float = 0.99
     batch_size: int = 256
     # Hidden layer widths shared by the actor and the critics.
@@ -47,6 +48,7 @@ class SACConfig(AlgoConfig):
     name: str = "sac"
     action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
     fusable: ClassVar[bool] = True
+    agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
@@ -67,6 +69,7 @@ class DQNConfig(AlgoConfig):
     name: str = "dqn"
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     fusable: ClassVar[bool] = True
+    agent_class: ClassVar[str] = "discor_platform.agents.dqn.DQN"
     batch_size: int = 32
     hidden_sizes: List[int] = field(default_factory=lambda: [512])
     # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
@@ -103,6 +106,7 @@ class FQIConfig(AlgoConfig):
     trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
     name: str = "fqi"
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
+    agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
     gamma: float = 0.95
     batch_size: int = 1           # unused: every (s, a) is in each fit
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])

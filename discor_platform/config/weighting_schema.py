@@ -21,6 +21,10 @@ class WeightingConfig:
     sources: ClassVar[Tuple[str, ...]] = ("exact", "online")  # trainer.source it may run with
     on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
     fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused
+    # The classes that implement it (module.Class, built by their ``build``): in the online
+    # loop (sampled mode) and in exact-mode FQI; None where ``sources`` leaves that mode out.
+    online_class: ClassVar[Optional[str]] = None
+    exact_class: ClassVar[Optional[str]] = None
 
 
 @dataclass
@@ -29,6 +33,8 @@ class UniformWeightingConfig(WeightingConfig):
     name: str = "uniform"
     on_device: ClassVar[bool] = True
     fusable: ClassVar[bool] = True
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.uniform.Uniform"
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactUniform"
 
 
 @dataclass
@@ -39,6 +45,9 @@ class PERConfig(WeightingConfig):
     name: str = "per"
     on_device: ClassVar[bool] = True
     fusable: ClassVar[bool] = True
+    # PER, or DevicePER (priorities on the device) beside a DeviceReplay: DevicePER.build chooses
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.per_device.DevicePER"
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactPER"
     alpha: float = 0.6            # priority = (|delta| + eps)^alpha
     beta0: float = 0.4            # importance-weight exponent at the start
     anneal_beta: bool = True      # beta0 -> 1 linearly; false keeps beta = beta0 (Dopamine)
@@ -55,6 +64,8 @@ class DisCorConfig(WeightingConfig):
     name: str = "discor"
     on_device: ClassVar[bool] = True
     fusable: ClassVar[bool] = True
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.discor.DisCor"
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactDisCor"
     tau_init: float = 10.0
     # EMA rate of tau towards the batch mean of Delta(s, a); the paper uses the
     # target-update rate, 0.005.
@@ -89,6 +100,8 @@ class DisCorOracleConfig(DisCorConfig):
     Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
     name: str = "discor_oracle"
     needs_model: ClassVar[bool] = True
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactOracle"
     on_device: ClassVar[bool] = False
     fusable: ClassVar[bool] = False
 
@@ -99,6 +112,8 @@ class OnPolicyConfig(WeightingConfig):
     over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
     name: str = "onpolicy"
     needs_model: ClassVar[bool] = True
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.OnPolicy"
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
 
 
@@ -109,6 +124,7 @@ class UniformSAConfig(WeightingConfig):
     name: str = "uniform_sa"
     needs_model: ClassVar[bool] = True
     sources: ClassVar[Tuple[str, ...]] = ("online",)
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
 
 
 @dataclass
@@ -117,6 +133,7 @@ class ReplayMixtureConfig(WeightingConfig):
     name: str = "replay"
     needs_model: ClassVar[bool] = True
     sources: ClassVar[Tuple[str, ...]] = ("exact",)
+    exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ReplayMixture"
     window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
     states_only: bool = False
 

@@ -22,34 +22,14 @@ def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
     elsewhere). Exact-mode FQI's are weighting/exact.py's. A distribution from outside the
     package is one Python file and one yaml under algo/weighting/ whose ``_target_`` names its
     class (Hydra's convention), built as cls(cfg, agent=, replay=, total_steps=, device=, mdp=);
-    its ClassVars say what it supports (config/weighting_schema.py's, which are its defaults)."""
+    its ClassVars say what it supports (config/weighting_schema.py's, which are its defaults).
+    The package's own are named by their schema's ``online_class`` and built by its ``build``."""
+    from hydra.utils import get_class
+
+    parts = dict(agent=agent, replay=replay, total_steps=total_steps, device=device, mdp=mdp)
     if cfg.get("_target_") is not None:
-        from hydra.utils import get_class
-
-        return get_class(cfg._target_)(cfg, agent=agent, replay=replay, total_steps=total_steps, device=device,
-                                        mdp=mdp)
-    if getattr(OmegaConf.get_type(cfg), "needs_model", False):  # validation leaves only the sampled-mode ones here
-        from discor_platform.weighting.tabular_sampled import TabularSampled
-
-        return TabularSampled(cfg, agent, mdp, replay, device)
-    if cfg.name == "uniform":
-        from discor_platform.weighting.uniform import Uniform
-
-        return Uniform()
-    if cfg.name == "per":
-        from discor_platform.replay.device import DeviceReplay
-        from discor_platform.weighting.per import PER
-
-        if isinstance(replay, DeviceReplay):  # priorities beside the transitions
-            from discor_platform.weighting.per_device import DevicePER
-
-            return DevicePER(cfg, replay.capacity, total_steps, replay.device)
-        return PER(cfg, replay.capacity, total_steps)
-    if cfg.name == "discor":
-        from discor_platform.weighting.discor import DisCor
-
-        return DisCor(cfg, agent, device)
-    raise ValueError(f"unknown weighting {cfg.name!r}")  # unreachable after config validation
+        return get_class(cfg._target_)(cfg, **parts)
+    return get_class(OmegaConf.get_type(cfg).online_class).build(cfg, **parts)
 
 
 @torch.no_grad()

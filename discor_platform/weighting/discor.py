@@ -52,6 +52,10 @@ class DisCor:
         self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
 
     @classmethod
+    def build(cls, cfg, *, agent, device, **parts):
+        return cls(cfg, agent, device)
+
+    @classmethod
     def fuse(cls, singles, agent) -> "DisCor":
         """One DisCor for a fused agent (agents/fused.py) from its seeds' own DisCor objects,
         whose error models and temperatures become views of the stacked ones."""

@@ -50,6 +50,10 @@ class ExactWeighting:
     def __init__(self, cfg, agent, mdp, device):
         self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
 
+    @classmethod
+    def build(cls, cfg, agent, mdp, device):
+        return cls(cfg, agent, mdp, device)
+
     def policy(self) -> np.ndarray:
         return boltzmann(self.agent.q_table(), self.agent.temperature)
 
@@ -127,17 +131,17 @@ class ExactPER(ExactWeighting):
 class ExactDisCor(ExactWeighting):
     """b(s, a) exp(-x / tau_k), x = gamma [P^{pi_k} Delta_k](s, a), tau_k = E_b[x] + 1e-6.
     b is Unif(s, a) or the replay mixture (``exact_base``)."""
+    oracle = False  # ExactOracle: the true error in place of Delta
 
-    def __init__(self, cfg, agent, mdp, device, oracle: bool):
+    def __init__(self, cfg, agent, mdp, device):
         super().__init__(cfg, agent, mdp, device)
-        self.oracle = oracle
         self._next_error = None
         self.tau = float(cfg.tau_init)
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
         self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
         # Delta_0: Algorithm 1's zero, the true initial error (a diagnostic) or its Q*-free
         # bound (old configs lack the key); the oracle reads the true error throughout
-        start = "zero" if oracle else str(getattr(cfg, "delta_init", "zero"))
+        start = "zero" if self.oracle else str(getattr(cfg, "delta_init", "zero"))
         self.delta = {"zero": lambda: np.zeros_like(self._base), "true_error": self._true_error,
                       "reward_bound": self._error_bound}[start]()
 
@@ -198,13 +202,19 @@ class ExactDisCor(ExactWeighting):
             self._base = state["base"].numpy().copy()
 
 
+class ExactOracle(ExactDisCor):
+    """DisCor's weights with Delta_k replaced by the true error |Q_k - Q*|."""
+    oracle = True
+
+
 def _mixture_cfg():
     """The replay mixture DisCor re-weights: all past iterations, (s, a) weights."""
     return SimpleNamespace(window=None, states_only=False)
 
 
 def make_exact_weighting(cfg, agent, mdp, device):
-    if cfg.name in ("discor", "discor_oracle"):
-        return ExactDisCor(cfg, agent, mdp, device, oracle=cfg.name == "discor_oracle")
-    cls = {"uniform": ExactUniform, "onpolicy": OnPolicy, "replay": ReplayMixture, "per": ExactPER}[cfg.name]
-    return cls(cfg, agent, mdp, device)
+    """The distribution its schema names (``exact_class``), built by its ``build``."""
+    from hydra.utils import get_class
+    from omegaconf import OmegaConf
+
+    return get_class(OmegaConf.get_type(cfg).exact_class).build(cfg, agent, mdp, device)

@@ -11,10 +11,18 @@ from typing import Dict
 import numpy as np
 import torch
 
+from discor_platform.replay.device import DeviceReplay
 from discor_platform.weighting.per import PER
 
 
 class DevicePER(PER):
+    @classmethod
+    def build(cls, cfg, *, replay, total_steps, **parts) -> PER:
+        """PER's priorities beside its replay: on the device with a DeviceReplay, else the host's sum tree."""
+        if isinstance(replay, DeviceReplay):
+            return cls(cfg, replay.capacity, total_steps, replay.device)
+        return PER(cfg, replay.capacity, total_steps)
+
     def __init__(self, cfg, capacity: int, total_steps: int, device: torch.device):
         self.device = torch.device(device)
         super().__init__(cfg, capacity, total_steps)

@@ -40,6 +40,10 @@ class StateIndex:
 
 
 class TabularSampled:
+    @classmethod
+    def build(cls, cfg, *, agent, mdp, replay, device, **parts):
+        return cls(cfg, agent, mdp, replay, device)
+
     def __init__(self, cfg, agent, mdp, replay, device):
         self.cfg, self.agent, self.mdp, self.replay, self.device = cfg, agent, mdp, replay, device
         self.states = StateIndex(mdp.features)

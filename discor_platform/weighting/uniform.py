@@ -10,6 +10,10 @@ import torch
 class Uniform:
     equal_weights = True  # the trainer logs weight_stats' values for equal weights, uncomputed
 
+    @classmethod
+    def build(cls, cfg, **parts):
+        return cls()
+
     def on_add(self, idx: np.ndarray) -> None:
         pass
 
