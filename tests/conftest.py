@@ -116,3 +116,32 @@ def make_run(root: Path, env="pendulum", algo="sac", seed=0, values=(0.0, 1.0), 
     pd.DataFrame({"step": steps, "task": env, "episodes": episodes, "return_mean": values, "return_std": 0.0,
                   "success_rate": "" if success is None else success}).to_csv(d / "eval.csv", index=False)
     return d
+
+
+# ---- shared by the exact-mode tests (test_tabular_fqi.py, test_error_tracking.py) ----
+def chain_mdp():
+    """3 states, a=0 stays, a=1 moves right (state 2 stays); one reward at (2, 1)."""
+    import numpy as np
+
+    from discor_platform.tabular.mdp import from_next_state
+
+    nxt = np.array([[0, 1], [1, 2], [2, 2]])
+    R = np.zeros((3, 2))
+    R[2, 1] = 1.0
+    return from_next_state("chain", nxt, R, np.eye(3, dtype=np.float32), np.array([1.0, 0, 0]), horizon=4)
+
+
+class FixedAgent:
+    """Stands in for FQI: a Q table we choose."""
+    def __init__(self, Q, gamma, alpha):
+        import numpy as np
+
+        self.Q, self.gamma, self.temperature = np.asarray(Q, float), gamma, alpha
+
+    def q_table(self, features=None):
+        return self.Q
+
+
+def stack_batches(batches):
+    """K single-seed batches as one fused batch (a leading seed axis)."""
+    return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}

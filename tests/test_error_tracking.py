@@ -9,24 +9,10 @@ from omegaconf import OmegaConf
 from discor_platform.config.schema import WEIGHTING_SCHEMAS
 from discor_platform.evaluation.error_tracking import (discounted_returns_to_go, exact_error_stats, kept_steps,
                                                        mc_error_stats, spearman, total_variation)
-from discor_platform.tabular.mdp import from_next_state, visitation
+from discor_platform.tabular.mdp import visitation
 from discor_platform.weighting.exact import make_exact_weighting
 
-
-def _chain():
-    """3 states, a=0 stays, a=1 moves right (state 2 stays); one reward at (2, 1)."""
-    nxt = np.array([[0, 1], [1, 2], [2, 2]])
-    R = np.zeros((3, 2))
-    R[2, 1] = 1.0
-    return from_next_state("chain", nxt, R, np.eye(3, dtype=np.float32), np.array([1.0, 0, 0]), horizon=4)
-
-
-class FixedAgent:
-    def __init__(self, Q, gamma, alpha):
-        self.Q, self.gamma, self.temperature = np.asarray(Q, float), gamma, alpha
-
-    def q_table(self, features=None):
-        return self.Q
+from conftest import FixedAgent, chain_mdp
 
 
 def test_exact_statistics_on_a_three_state_table_by_hand():
@@ -55,11 +41,10 @@ def _discor(agent, mdp, name="discor", **kw):
 
 
 def test_exact_discor_on_the_replay_base_by_hand():
-    mdp = _chain()
+    mdp = chain_mdp()
     gamma = 0.5
     agent = FixedAgent(np.zeros((3, 2)), gamma, 0.0)
     w = _discor(agent, mdp, exact_base="replay")
-    idx = np.arange(6)
     # k = 0: Delta_0 = 0, so the weights are the base itself, d^{pi_0} (uniform pi_0 here)
     d0 = visitation(mdp, np.full((3, 2), 0.5))
     np.testing.assert_allclose(w.distribution(None).numpy(), d0.ravel(), rtol=1e-6)
@@ -78,7 +63,7 @@ def test_exact_discor_on_the_replay_base_by_hand():
 
 
 def test_the_oracle_tracks_the_true_error_exactly():
-    mdp = _chain()
+    mdp = chain_mdp()
     agent = FixedAgent(np.array([[0, 1], [2, 0], [0, 3]], float), 0.5, 0.1)
     oracle = _discor(agent, mdp, name="discor_oracle")
     error = np.abs(agent.Q - mdp.q_star(0.5, 0.1))

@@ -7,7 +7,7 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from conftest import TINY
+from conftest import TINY, stack_batches
 from discor_platform.agents.dqn import DQN
 from discor_platform.config.schema import DisCorConfig, DQNConfig
 from discor_platform.envs import EnvSpec
@@ -40,10 +40,6 @@ def _batch(rng, spec, B=16):
             "discount": torch.full((B,), 0.99)}
 
 
-def _stack(batches):
-    return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
-
-
 def _params(*modules):
     return torch.cat([p.detach().reshape(-1) for m in modules for p in m.parameters()])
 
@@ -74,7 +70,7 @@ def test_fused_dqn_updates_equal_the_single_seed_updates(net, optimizer, weighti
             info = reference[k].update(batches[k], w)
             if weighting == "discor":
                 ref_discor[k].observe(None, batches[k], info, reference[k])
-        stacked = _stack(batches)  # the fused route, all seeds at once
+        stacked = stack_batches(batches)  # the fused route, all seeds at once
         w = fused_discor.weights(None, stacked, fused) if weighting == "discor" else torch.full((K, B), 1 / B)
         info = fused.update(stacked, w)
         if weighting == "discor":
@@ -96,7 +92,7 @@ def test_a_fused_dqn_seed_state_is_a_single_runs():
     fused = DQN.fuse(singles)
     rng = np.random.default_rng(1)
     for _ in range(3):
-        fused.update(_stack([_batch(rng, spec) for _ in range(2)]), torch.full((2, 16), 1 / 16))
+        fused.update(stack_batches([_batch(rng, spec) for _ in range(2)]), torch.full((2, 16), 1 / 16))
     assert [a.updates for a in singles] == [3, 3]  # a seed's own agent reads as its single run
     state = fused.seed_state_dict(1)
     lone = _agents(1, spec, "rmsprop")[0]

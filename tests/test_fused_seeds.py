@@ -7,6 +7,7 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
+from conftest import stack_batches
 from discor_platform.agents.sac import SAC
 from discor_platform.config.schema import DisCorConfig, SACConfig
 from discor_platform.envs import EnvSpec
@@ -38,10 +39,6 @@ def _batch(rng, B=32, tasks=1):
             "next_obs": torch.tensor(next_obs, dtype=torch.float32),
             "terminated": torch.tensor(rng.random(B) < 0.2, dtype=torch.float32),
             "discount": torch.full((B,), 0.99)}
-
-
-def _stack(batches):
-    return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
 
 
 def _params(agent):
@@ -104,7 +101,7 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, tasks, monkeypat
             if weighting == "discor":
                 ref_discor[k].observe(None, batches[k], info, reference[k])
         # the fused route, all seeds at once
-        stacked = _stack(batches)
+        stacked = stack_batches(batches)
         if weighting == "discor":
             noise.queue = [eps_discor]
             w = fused_discor.weights(None, stacked, fused)
@@ -136,7 +133,7 @@ def test_a_seed_state_round_trips_in_the_single_run_format(tasks):
     fused = SAC.fuse(singles)
     rng = np.random.default_rng(1)
     for _ in range(3):
-        fused.update(_stack([_batch(rng, 32, tasks) for _ in range(K)]), torch.full((K, 32), 1 / 32))
+        fused.update(stack_batches([_batch(rng, 32, tasks) for _ in range(K)]), torch.full((K, 32), 1 / 32))
     state = fused.seed_state_dict(1)
     lone = _agents(1, spec)[0]
     lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint

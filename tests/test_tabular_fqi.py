@@ -11,8 +11,10 @@ from discor_platform.config.schema import WEIGHTING_SCHEMAS, FQIConfig
 from discor_platform.envs.tabular import TabularEnv
 from discor_platform.evaluation.tabular import TabularEvaluator
 from discor_platform.tabular import build_mdp
-from discor_platform.tabular.mdp import backup, boltzmann, from_next_state, visitation
+from discor_platform.tabular.mdp import backup, boltzmann, visitation
 from discor_platform.weighting.exact import make_exact_weighting
+
+from conftest import FixedAgent, chain_mdp
 
 
 def _weighting(name, agent, mdp, **kw):
@@ -20,15 +22,6 @@ def _weighting(name, agent, mdp, **kw):
     for k, v in kw.items():
         cfg[k] = v
     return make_exact_weighting(cfg, agent, mdp, "cpu")
-
-
-class FixedAgent:
-    """Stands in for FQI: a Q table we choose."""
-    def __init__(self, Q, gamma, alpha):
-        self.Q, self.gamma, self.temperature = np.asarray(Q, float), gamma, alpha
-
-    def q_table(self, features=None):
-        return self.Q
 
 
 def test_exact_backup_matches_a_brute_force_loop():
@@ -73,20 +66,11 @@ def test_visitation_matches_monte_carlo():
     assert np.abs(mc - d).sum() < 0.12
 
 
-def _chain():
-    """3 states, a=0 stays, a=1 moves right (state 2 stays); one reward at (2, 1)."""
-    nxt = np.array([[0, 1], [1, 2], [2, 2]])
-    R = np.zeros((3, 2))
-    R[2, 1] = 1.0
-    return from_next_state("chain", nxt, R, np.eye(3, dtype=np.float32), np.array([1.0, 0, 0]), horizon=4)
-
-
 def test_discor_delta_recursion_by_hand():
-    mdp = _chain()
+    mdp = chain_mdp()
     gamma = 0.5
     agent = FixedAgent([[0, 0], [0, 0], [0, 0]], gamma, 0.0)
     w = _weighting("discor", agent, mdp)
-    idx = np.arange(6)
     # k = 0: Delta_0 = 0 -> uniform weights
     np.testing.assert_allclose(w.distribution(None).numpy(), np.full(6, 1 / 6), rtol=1e-6)
     Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
@@ -108,7 +92,7 @@ def test_discor_delta_recursion_by_hand():
 def test_discor_started_from_the_true_initial_error_by_hand():
     """delta_init=true_error: Delta_0 = |Q_0 - Q*| (Q* of the chain with gamma 0.5 by hand:
     V*(2) = 1 + V*(2) / 2 = 2, so Q* = [[0.25, 0.5], [0.5, 1], [1, 2]]); then Algorithm 1's recursion."""
-    mdp, gamma = _chain(), 0.5
+    mdp, gamma = chain_mdp(), 0.5
     Q0 = np.array([[0, 1], [1, 0], [0, 1]], float)              # greedy pi_0: right, stay, right
     agent = FixedAgent(Q0, gamma, 0.0)
     w = _weighting("discor", agent, mdp, delta_init="true_error")
@@ -116,7 +100,6 @@ def test_discor_started_from_the_true_initial_error_by_hand():
     # sum_a' pi_0 Delta_0(s', a') = [0.5, 0.5, 1]; P of it: [[0.5, 0.5], [0.5, 1], [1, 1]]; times gamma:
     next_error = np.array([[0.25, 0.25], [0.25, 0.5], [0.5, 0.5]])
     expected = np.exp(-next_error / (next_error.mean() + 1e-6))
-    idx = np.arange(6)
     np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
     assert w.tau == pytest.approx(0.375, abs=1e-5)
     # Delta_1 = |Q_1 - T Q_0| + gamma P^{pi_0} Delta_0, with a fit that is off by 1 at (0, 0) only:
@@ -133,7 +116,7 @@ def test_discor_started_from_the_reward_bound_by_hand():
     """delta_init=reward_bound: Delta_0 = max(hi - Q_0, Q_0 - lo) with Q*(s, a) bounded by
     R(s, a) + gamma [R_min, R_max + alpha log A] / (1 - gamma). The chain, gamma 0.5, alpha 0:
     lo = R, hi = R + 1; at (2, 1) R = 1, so [1, 2] (Q* = 2 there, by hand above)."""
-    mdp, gamma = _chain(), 0.5
+    mdp, gamma = chain_mdp(), 0.5
     Q0 = np.array([[0, 1], [1, 0], [0, 3]], float)
     w = _weighting("discor", FixedAgent(Q0, gamma, 0.0), mdp, delta_init="reward_bound")
     # hi - Q0 = [[1, 0], [0, 1], [1, -1]]; Q0 - lo = [[0, 1], [1, 0], [0, 2]]
@@ -176,7 +159,6 @@ def test_oracle_weights_by_an_independent_route():
 def test_onpolicy_replay_uniform_and_per_weights():
     mdp = build_mdp("cliffwalk")
     agent = FixedAgent(np.zeros((26, 2)), 0.95, 0.01)
-    idx = np.arange(52)
     uniform = _weighting("uniform", agent, mdp).distribution(None)
     assert torch.allclose(uniform, torch.full((52,), 1 / 52))
     # The uniform policy on cliffwalk: half of each state's mass on each action, the start
