@@ -80,7 +80,7 @@ def main() -> None:
         return
     if not any(getattr(args, flag) for flag in _NO_PRECHECK):
         try:
-            precheck(args.overrides, config_dir())
+            precheck(args.overrides, config_dir(), multirun=args.multirun)
         except ConfigError as err:
             _fail(str(err))
     _job()

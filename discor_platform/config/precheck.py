@@ -11,6 +11,7 @@ from typing import Iterable, List
 
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
+from hydra.types import RunMode
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
 from omegaconf import OmegaConf
@@ -158,8 +159,9 @@ def unwritable(path: Path) -> str | None:
     return None
 
 
-def precheck(overrides: List[str], config_dir: str) -> None:
-    """``overrides``: the command line's overrides, as Hydra's argument parser returns them."""
+def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> None:
+    """``overrides``: the command line's overrides, as Hydra's argument parser returns them;
+    ``multirun``: its -m flag."""
     task_overrides = [o for o in overrides if not o.lstrip("+~").startswith("hydra")]
     searchpath = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
@@ -169,19 +171,24 @@ def precheck(overrides: List[str], config_dir: str) -> None:
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
-        for i, overrides in enumerate(_compositions(parsed)):
+        mode = [o for o in overrides if o.lstrip("+~").startswith("hydra.mode=")]
+        for i, combo in enumerate(_compositions(parsed)):
             try:
-                cfg = compose("config", overrides=searchpath + overrides)
+                cfg = compose("config", overrides=searchpath + combo)
             except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
                 raise ConfigError(_one_line(err)) from None
             validate(cfg)
             if i == 0 and OmegaConf.is_list(cfg.seeds):
-                _check_seed_sweep(parsed, compose("config", overrides=searchpath + overrides, return_hydra_config=True))
+                _check_seed_sweep(parsed, compose("config", overrides=searchpath + combo + mode,
+                                                  return_hydra_config=True), multirun)
 
 
-def _check_seed_sweep(parsed, cfg) -> None:
+def _check_seed_sweep(parsed, cfg, multirun: bool) -> None:
     """A list seeds=[...] names every seed its job trains, so a swept seed (on the command
-    line, or in a preset's hydra.sweeper.params) would train each list once per seed value."""
+    line, or in a preset's hydra.sweeper.params) would train each list once per seed value.
+    A single run (no -m, hydra.mode not MULTIRUN) sweeps nothing."""
+    if not (multirun or cfg.hydra.mode == RunMode.MULTIRUN):
+        return
     swept = [ov for ov in parsed if ov.get_key_element() == "seed"]
     if not swept and "seed" in (cfg.hydra.sweeper.get("params") or {}):
         swept = OverridesParser.create().parse_overrides([f"seed={cfg.hydra.sweeper.params.seed}"])
