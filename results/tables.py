@@ -127,11 +127,14 @@ def main() -> None:
                     per_env_table("gym", metric, mean_over_envs=False, reduce=reduce), ""]
     if (HERE / "gym_noisy" / "evaluations.csv.gz").is_file():
         t = pd.read_csv(HERE / "gym_noisy" / "evaluations.csv.gz")
-        t = t[t["step"] <= 50000].groupby(["env", "config", "seed"], as_index=False)["return_mean"].mean()
-        t = t.assign(label=t["config"].map(short_labels(t["config"].unique())))
-        out += ["## gym_noisy at the clean control's budget: evaluation return, mean over the 6 evaluations "
-                "(0-50k)", "", "| configuration | n | return_mean |", "|---|---|---|"]
-        out += [f"| {lab} | {g['seed'].nunique()} | {cell(g['return_mean'])} |" for lab, g in t.groupby("label")]
+        t = t[t["step"] <= 50000]
+        at = t[t["step"] == 50000].set_index(["config", "seed"])["return_mean"]
+        mean = t.groupby(["config", "seed"])["return_mean"].mean()
+        labels = short_labels(t["config"].unique())
+        out += ["## gym_noisy at the clean control's budget (50k steps): evaluation return at 50k, and its mean "
+                "over the 6 evaluations 0-50k", "", "| configuration | n | at 50k | mean 0-50k |", "|---|---|---|---|"]
+        out += [f"| {labels[c]} | {mean[c].size} | {cell(at[c])} | {cell(mean[c])} |"
+                for c in sorted(labels, key=labels.get)]
         out += [""]
     if (HERE / "tabular_tree" / "solve.md").is_file():
         out += ["## tabular_tree (Theorem 2.1): FQI iterations until solved", "",
