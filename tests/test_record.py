@@ -17,7 +17,9 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
     assert copied == sorted(f"{base}/{n}" for n in ("run.json", "eval.csv.gz", ".hydra/config.yaml", ".hydra/hydra.yaml"))
     import gzip
 
-    assert gzip.decompress((dest / base / "eval.csv.gz").read_bytes()) == (run / "eval.csv").read_bytes()
+    # make_run's integral floats (0.0, 1.0) are kept exactly, as integers
+    assert gzip.decompress((dest / base / "eval.csv.gz").read_bytes()).decode().splitlines()[1:] == [
+        "0,pendulum,5,0,0,", "10,pendulum,5,1,0,"]
     from discor_platform.analysis.collect import collect
 
     runs, skipped = collect([dest])  # the report reads the record as it reads runs
@@ -39,3 +41,36 @@ def test_a_compressed_report_writes_the_tidy_table_gzipped_and_byte_identical_tw
     assert not (out / "evaluations.csv").exists() and len(pd.read_csv(out / "evaluations.csv.gz")) == 4
     report([tmp_path / "runs"], out, quiet=True, compress=True)
     assert first == {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+
+
+def test_compact_csv_keeps_6_significant_digits_and_integral_columns_exactly():
+    import gzip
+
+    from discor_platform.analysis.record import compact_csv
+
+    text = ("step,task,updates,q_mean,ratio\n"
+            "1000001,mdp,,0.12345678901,1.0000004\n"
+            "1000002,mdp,123456789,-98765.4321,\n")
+    out = compact_csv(text)
+    assert gzip.decompress(out).decode() == ("step,task,updates,q_mean,ratio\n"
+                                             "1000001,mdp,,0.123457,1\n"
+                                             "1000002,mdp,123456789,-98765.4,\n")
+    assert compact_csv(gzip.decompress(out).decode()) == out  # applied to its own output: the same bytes
+    torn = "step,q_mean\n1,0.5\n2,0.25,7,8\n"  # a line with too many fields: kept whole, for the reader
+    assert gzip.decompress(compact_csv(torn)).decode() == torn
+
+
+def test_compact_rewrites_an_older_record_in_place_and_reports_a_damaged_log(tmp_path, capsys):
+    import gzip
+
+    from discor_platform.analysis.record import main
+
+    run = make_run(tmp_path / "runs", values=(0.333333333333, 2.0))
+    (run / "eval.csv.gz").write_bytes(gzip.compress((run / "eval.csv").read_bytes()))
+    (run / "eval.csv").unlink()
+    (run / "train.csv.gz").write_bytes(b"not gzip")
+    assert main(["--compact", str(tmp_path / "runs")]) == 0
+    assert gzip.decompress((run / "eval.csv.gz").read_bytes()).decode().splitlines()[1].split(",")[3] == "0.333333"
+    assert (run / "train.csv.gz").read_bytes() == b"not gzip"
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "train.csv.gz left as it is" in err[0]

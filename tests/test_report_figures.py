@@ -75,3 +75,29 @@ def test_solved_at_is_the_first_step_from_which_the_criterion_holds():
     assert solved_at(steps, np.array([5, 0.5, 2, 0.005, 0.001]), "<=", 0.01) == 3  # 0.5 then 2: not yet
     assert solved_at(steps, np.array([0.0, 0, 0, 0, 0.5]), "<=", 0.01) == float("inf")  # fails at the end
     assert solved_at(steps, np.array([0.95, 0.91, 0.92, 0.99, 1.0]), ">=", 0.9) == 0
+
+
+def test_figures_keep_text_as_text_a_palette_png_and_a_long_legend_off_the_curves(tmp_path):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from discor_platform.analysis.figures import _save, legend
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    for i in range(8):
+        ax.plot([0, 1], [i, i + 1], label=f"config {i}")
+    ax.set(xlabel="FQI iterations")
+    legend(ax)
+    fig.canvas.draw()
+    box = ax.get_legend().get_window_extent()
+    assert box.x0 > ax.get_window_extent().x1  # 8 lines: the legend is right of the axes, not over them
+    _save(fig, tmp_path, "f")
+    svg = (tmp_path / "f.svg").read_text()
+    assert ">FQI iterations</text>" in svg and ">config 7</text>" in svg  # searchable, editable text
+    png = Image.open(tmp_path / "f.png")
+    assert png.mode == "P" and png.size[0] > 4 * 110  # palette; the legend widened the picture
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1], label="one")
+    legend(ax)
+    fig.canvas.draw()
+    assert ax.get_window_extent().contains(*ax.get_legend().get_window_extent().p0)  # a short one stays inside

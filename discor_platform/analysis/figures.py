@@ -2,6 +2,7 @@
 Every legend says how many seeds a line pools."""
 from __future__ import annotations
 
+import io
 import re
 from pathlib import Path
 from typing import Dict, List
@@ -11,9 +12,12 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 # The same runs give the same files, byte for byte: fixed SVG ids, no creation date.
 matplotlib.rcParams["svg.hashsalt"] = "discor_platform"
+# Text as <text>, not glyph outlines: editable in a paper's figure, and about half a figure's bytes.
+matplotlib.rcParams["svg.fonttype"] = "none"
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from PIL import Image  # noqa: E402  (matplotlib's own dependency)
 
 from discor_platform.analysis.aggregate import seeded_global_rng  # noqa: E402
 
@@ -24,14 +28,26 @@ def _slug(text: str) -> str:
 
 def _save(fig, out: Path, name: str) -> List[str]:
     out.mkdir(parents=True, exist_ok=True)
-    files = []
     width = fig.get_size_inches()[0]
     dpi = 110 if width <= 8 else 80  # wide panel grids: ~1200 px across is plenty on screen
-    for ext in ("png", "svg"):
-        fig.savefig(out / f"{name}.{ext}", dpi=dpi, bbox_inches="tight", metadata={"Date": None})
-        files.append(f"{name}.{ext}")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata={"Date": None})
+    # a 256-colour palette: a line plot has few colours, and its PNG is a third of the size
+    rgba = Image.open(buf).convert("RGBA")
+    rgb = Image.alpha_composite(Image.new("RGBA", rgba.size, "white"), rgba).convert("RGB")
+    rgb.quantize(256, method=Image.Quantize.MEDIANCUT).save(out / f"{name}.png", optimize=True)
+    fig.savefig(out / f"{name}.svg", dpi=dpi, bbox_inches="tight", metadata={"Date": None})  # dpi: rasterized bands
     plt.close(fig)
-    return files
+    return [f"{name}.png", f"{name}.svg"]
+
+
+def legend(ax, fontsize: int = 8) -> None:
+    """Inside the axes for a few lines; to the right of them for many, where it would hide the curves."""
+    n = len(ax.get_legend_handles_labels()[0])
+    if n > 6:
+        ax.legend(fontsize=fontsize - 1, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    else:
+        ax.legend(fontsize=fontsize)
 
 
 MAX_POINTS = 100  # points drawn per curve
@@ -69,7 +85,7 @@ def learning_curves(curves: pd.DataFrame, metric: str, out: Path, style, prefix:
         fig, ax = plt.subplots(figsize=(6, 4))
         plot_curves(ax, g, style)
         ax.set(xlabel=style.xlabel(env), ylabel=metric.replace("_", " "), title=f"{env}: mean and 95% CI over seeds")
-        ax.legend(fontsize=8)
+        legend(ax)
         ax.grid(alpha=0.3)
         figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}")[0]
     return figs
@@ -120,7 +136,7 @@ def performance_profiles(matrices, out: Path, colors=None) -> str:
     fig, ax = plt.subplots(figsize=(5, 3.5))
     plot_utils.plot_performance_profiles(profiles, taus, performance_profile_cis=cis, ax=ax, colors=colors,
                                          xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$")
-    ax.legend(fontsize=8)
+    legend(ax)
     return _save(fig, out, "performance_profiles")[0]
 
 
@@ -146,7 +162,8 @@ def discor_diagnostics(train: pd.DataFrame, out: Path, style) -> Dict[str, str]:
             ax.set(xlabel=style.xlabel(env), ylabel=labels[col][0], title=labels[col][1])
         for ax in axes:
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+        legend(axes[-1], 8)  # one legend: the panels share their lines
+        fig.tight_layout()  # y labels clear of the panel to their left
         figs[env] = _save(fig, out, f"discor_{_slug(env)}")[0]
     return figs
 
@@ -174,7 +191,7 @@ def per_task_bars(table: pd.DataFrame, metric: str, out: Path, style) -> Dict[st
                    label=f"{style.label[config]} (n={n})")
         ax.set_xticks(np.arange(len(tasks)) + 0.4 - width / 2, tasks, rotation=60, ha="right", fontsize=7)
         ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{env}: per task, 95% CI over seeds")
-        ax.legend(fontsize=7)
+        legend(ax, 8)
         figs[env] = _save(fig, out, f"tasks_{_slug(env)}")[0]
     return figs
 

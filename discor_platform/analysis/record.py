@@ -1,23 +1,67 @@
 """Copy runs' small files into a results record, so its report regenerates from them and any
 run re-runs from its recorded overrides: run.json, .hydra/*.yaml, and eval.csv, train.csv
-gzipped (eval.csv.gz, train.csv.gz: a 300-iteration tabular run's logs shrink ~3x; the report
-reads either). Never checkpoints, replay or logs. Absolute paths of this machine inside them
-(Hydra's cwd and output dir) become paths relative to the working directory the runs were
-started from.
+gzipped with their floats at 6 significant digits (eval.csv.gz, train.csv.gz: a 300-iteration
+tabular run's logs shrink ~7x; the report reads either). Never checkpoints, replay or logs.
+Absolute paths of this machine inside them (Hydra's cwd and output dir) become paths relative to
+the working directory the runs were started from.
 
     python -m discor_platform.analysis.record results/runs/tabular_exact results/tabular_exact/runs
+    python -m discor_platform.analysis.record --compact results/tabular_exact/runs   # an older record, in place
 """
 from __future__ import annotations
 
 import argparse
 import gzip
+import io
 import sys
 from pathlib import Path
 from typing import List, Optional
 
+import pandas as pd
+
 from discor_platform.analysis.collect import find_run_dirs
 
 SMALL_FILES = ("run.json", "eval.csv", "train.csv", ".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml")
+
+
+FLOAT_DIGITS = "%.6g"  # 6 significant digits: far below seed noise, and every figure and table prints fewer
+
+
+def compact_csv(text: str) -> bytes:
+    """A log as the record keeps it: gzipped (mtime 0: the same bytes every time), integral columns
+    (steps, counts; float only where a cell is empty) written exactly, other floats at FLOAT_DIGITS.
+    Applying it to its own output changes nothing; a log pandas cannot parse (a torn line) is kept
+    as it is, for the report's reader to drop its damaged lines with a warning."""
+    try:
+        df = pd.read_csv(io.StringIO(text))
+    except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
+        return gzip.compress(text.encode(), mtime=0)
+    for col in df.columns[df.dtypes == float]:
+        values = df[col].dropna()
+        if len(values) and (values % 1 == 0).all() and values.abs().max() < 2 ** 53:
+            df[col] = df[col].astype("Int64")
+    out = df.to_csv(index=False, float_format=FLOAT_DIGITS, lineterminator="\n")
+    return gzip.compress(out.encode(), mtime=0)
+
+
+def compact(dest: Path) -> int:
+    """Rewrite a record's eval.csv.gz / train.csv.gz files in place as compact_csv writes them."""
+    n = 0
+    for path in sorted(dest.rglob("*.csv.gz")):
+        if path.parent.name == "figures" or not (path.parent / "run.json").is_file():
+            continue  # only runs' logs, not a report's tables
+        try:
+            data = compact_csv(gzip.decompress(path.read_bytes()).decode())
+        except (OSError, EOFError, UnicodeDecodeError) as e:
+            print(f"discor_platform.analysis.record: warning: {path} left as it is: not a readable gzipped CSV ({e})",
+                  file=sys.stderr)
+            continue
+        if data != path.read_bytes():
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_bytes(data)
+            tmp.replace(path)  # atomic: a killed rewrite leaves the old file whole
+        n += 1
+    return n
 
 
 def record(source: Path, dest: Path, root: Path) -> int:
@@ -32,8 +76,8 @@ def record(source: Path, dest: Path, root: Path) -> int:
                 continue
             (target / name).parent.mkdir(parents=True, exist_ok=True)
             text = src.read_text().replace(f"{root}/", "").replace(str(root), ".")
-            if name.endswith(".csv"):  # mtime 0: the same bytes every time
-                (target / f"{name}.gz").write_bytes(gzip.compress(text.encode(), mtime=0))
+            if name.endswith(".csv"):
+                (target / f"{name}.gz").write_bytes(compact_csv(text))
             else:
                 (target / name).write_text(text)
         n += 1
@@ -43,12 +87,19 @@ def record(source: Path, dest: Path, root: Path) -> int:
 def main(argv: Optional[List[str]] = None) -> int:
     p = argparse.ArgumentParser(prog="python -m discor_platform.analysis.record", description=__doc__.split("\n\n")[0])
     p.add_argument("source", type=Path, help="a folder of run directories (e.g. results/runs/<experiment>)")
-    p.add_argument("dest", type=Path, help="where the record keeps them (e.g. results/<experiment>/runs)")
+    p.add_argument("dest", type=Path, nargs="?", help="where the record keeps them (e.g. results/<experiment>/runs)")
     p.add_argument("--root", type=Path, default=Path.cwd(), help="the runs' working directory (default: here)")
+    p.add_argument("--compact", action="store_true",
+                   help="rewrite the logs of the record at SOURCE in place, as a new record writes them")
     a = p.parse_args(argv)
     if not a.source.is_dir():
         print(f"discor_platform.analysis.record: error: no such folder: {a.source}", file=sys.stderr)
         return 2
+    if a.compact:
+        print(f"discor_platform.analysis.record: {compact(a.source)} logs compacted in {a.source}")
+        return 0
+    if a.dest is None:
+        p.error("the record's folder (DEST) is needed unless --compact is given")
     print(f"discor_platform.analysis.record: {record(a.source, a.dest, a.root)} runs -> {a.dest}")
     return 0
 
