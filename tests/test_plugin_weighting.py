@@ -11,6 +11,7 @@ from conftest import cli, run_dirs
 TOY = '''
 import torch
 
+from discor_platform.config.errors import require
 from discor_platform.weighting.uniform import Uniform
 
 
@@ -18,6 +19,10 @@ class RewardWeighted(Uniform):
     """w proportional to 1 + strength |r| over the batch (sampling stays uniform)."""
     equal_weights = False
     fusable = False
+
+    @classmethod
+    def check(cls, w, source):  # its own keys' ranges, read by validation like a schema's
+        require(w.strength >= 0, f"algo.weighting.strength must be >= 0, got {w.strength}")
 
     def __init__(self, cfg, **parts):
         self.strength = float(cfg.strength)
@@ -72,4 +77,7 @@ def test_the_plugin_class_says_what_it_supports(tmp_path):
     bad = cli(TINY + args + ["algo.weighting._target_=toy_weighting.Missing"], tmp_path, env=env, check=False)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert "algo.weighting._target_='toy_weighting.Missing' cannot be imported" in bad.stderr
+    neg = cli(TINY + args + ["algo.weighting.strength=-1"], tmp_path, env=env, check=False)
+    assert neg.returncode == 2 and "Traceback" not in neg.stderr
+    assert neg.stderr.strip().splitlines()[-1].endswith("algo.weighting.strength must be >= 0, got -1")
     assert not (tmp_path / "results").exists()  # refused before anything was written

@@ -67,14 +67,20 @@ def plot_curves(ax, g: pd.DataFrame, style, band: bool = True, **kw) -> None:
                             rasterized=True)
 
 
-def plot_bars(ax, g: pd.DataFrame, style) -> None:
-    """Final values per configuration, coloured as its curves, labels readable (rotated)."""
+def plot_bars(ax, g: pd.DataFrame, style, ticks: bool = True) -> None:
+    """Final values per configuration, coloured as its curves; each bar labelled for a legend,
+    and with ``ticks`` also under the axis (rotated to stay readable)."""
     g = g.sort_values("config")
     x = np.arange(len(g))
     err = np.stack([g["mean"] - g["ci_low"], g["ci_high"] - g["mean"]])
-    ax.bar(x, g["mean"], yerr=err, capsize=3, color=[style.colour[c] for c in g["config"]], alpha=0.85)
-    ax.set_xticks(x, [f"{style.label[c]} (n={n})" for c, n in zip(g["config"], g["n_seeds"])], fontsize=8,
-                  rotation=30, ha="right")
+    labels = [f"{style.label[c]} (n={n})" for c, n in zip(g["config"], g["n_seeds"])]
+    for i, (config, label) in enumerate(zip(g["config"], labels)):
+        ax.bar(x[i], g["mean"].iloc[i], yerr=err[:, i:i + 1], capsize=3, color=style.colour[config], alpha=0.85,
+               label=label)
+    if ticks:
+        ax.set_xticks(x, labels, fontsize=8, rotation=30, ha="right")
+    else:  # a panel of a grid: the grid's legend names the colours
+        ax.set_xticks([])
     ax.grid(axis="y", alpha=0.3)
 
 

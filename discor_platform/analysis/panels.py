@@ -29,8 +29,11 @@ def _legend(fig, axes) -> None:
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab.split(" (n=")[0], h)
-    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(6, len(handles)),
-               fontsize=8, bbox_to_anchor=(0.5, -0.02 - 0.03 * math.ceil(len(handles) / 6)), frameon=False)
+    # as many columns as the figure's width holds at this font (~12 characters an inch)
+    longest = max((len(lab) for lab in handles), default=1)
+    ncol = max(1, min(6, len(handles), int(fig.get_size_inches()[0] * 12 / (longest + 4))))
+    fig.legend(list(handles.values()), list(handles), loc="upper center", ncol=ncol, fontsize=8,
+               bbox_to_anchor=(0.5, 0.0), frameon=False)
 
 
 def _seeds(frame: pd.DataFrame) -> str:
@@ -59,8 +62,9 @@ def final_grid(summary: pd.DataFrame, metric: str, out: Path, style, name: str) 
         return None
     fig, axes = _grid(len(envs), height=3.3)
     for ax, env in zip(axes, envs):
-        plot_bars(ax, summary[summary["env"] == env], style)
+        plot_bars(ax, summary[summary["env"] == env], style, ticks=False)
         ax.set(title=env, ylabel=f"final {metric.replace('_', ' ')}")
+    _legend(fig, axes)
     fig.suptitle(f"final {metric.replace('_', ' ')}: mean and 95% bootstrap CI over seeds ({_seeds(summary)})",
                  y=1.0)
     fig.tight_layout()

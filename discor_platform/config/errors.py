@@ -10,6 +10,12 @@ class ConfigError(Exception):
     """A bad configuration. The message is one line that names the valid choices."""
 
 
+def require(ok: bool, msg: str) -> None:
+    """Raise ConfigError(msg) unless ``ok``."""
+    if not ok:
+        raise ConfigError(msg)
+
+
 def suggest(word: str, choices) -> str:
     close = difflib.get_close_matches(word, list(choices), n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""

@@ -13,6 +13,7 @@ from omegaconf import MISSING
 
 from discor_platform.config.choices import (
     Device, DQNOptimizer, ErrorNextAction, FQINetwork, FQIOptimizer, Precision, ReplayDevice, Source, WandbMode)
+from discor_platform.config.errors import require
 
 from discor_platform.config.weighting_schema import (  # noqa: F401  (re-exported: one place to import from)
     WEIGHTING_SCHEMAS, DisCorConfig, DisCorOracleConfig, OnPolicyConfig, PERConfig, ReplayMixtureConfig,
@@ -26,6 +27,8 @@ class AlgoConfig:
     action_types: ClassVar[Tuple[str, ...]] = ()  # the action spaces it can act in
     fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
     agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
+    compilable: ClassVar[bool] = False            # compile=true can torch.compile its update
+    mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
     gamma: float = 0.99
     batch_size: int = 256
     # Hidden layer widths shared by the actor and the critics.
@@ -42,6 +45,11 @@ class AlgoConfig:
     frame_slack: float = 0.0625
     weighting: Any = MISSING
 
+    @classmethod
+    def check(cls, a) -> None:
+        """Ranges of its own keys, beyond those every algorithm shares (config/validate.py):
+        ConfigError in one line."""
+
 
 @dataclass
 class SACConfig(AlgoConfig):
@@ -49,6 +57,7 @@ class SACConfig(AlgoConfig):
     action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
     fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
+    compilable: ClassVar[bool] = True
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
@@ -99,6 +108,12 @@ class DQNConfig(AlgoConfig):
     # (online). Greedy, or Boltzmann at soft_temperature > 0, then summed over actions exactly.
     error_next_action: ErrorNextAction = ErrorNextAction.online
 
+    @classmethod
+    def check(cls, a) -> None:
+        for key in ("eps_start", "eps_end", "eval_eps"):
+            require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
+        require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+
 
 @dataclass
 class FQIConfig(AlgoConfig):
@@ -107,6 +122,7 @@ class FQIConfig(AlgoConfig):
     name: str = "fqi"
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
+    mixed_precision: ClassVar[bool] = False       # computes in fp32
     gamma: float = 0.95
     batch_size: int = 1           # unused: every (s, a) is in each fit
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
@@ -124,6 +140,14 @@ class FQIConfig(AlgoConfig):
     # later fit takes 11 steps. True reproduces the original; false resets it per iteration.
     legacy_rtol_latch: bool = True
     weight_refresh_every: int = 5  # fit-dependent weights (per) are recomputed this often
+
+    @classmethod
+    def check(cls, a) -> None:
+        require(a.n_step == 1, f"algo=fqi backs up exactly one step; algo.n_step must be 1, got {a.n_step}")
+        require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+        require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
+        require(0 <= a.min_project_steps, f"algo.min_project_steps must be >= 0, got {a.min_project_steps}")
+        require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
 
 
 @dataclass

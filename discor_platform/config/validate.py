@@ -5,7 +5,7 @@ import dataclasses
 
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform.config.errors import ConfigError, suggest
+from discor_platform.config.errors import ConfigError, require as _require, suggest
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 
@@ -29,16 +29,14 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
             check_known_keys(child, full)
 
 
-def _require(ok: bool, msg: str) -> None:
-    if not ok:
-        raise ConfigError(msg)
-
-
 def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
-    _require(cfg.precision == "fp32" or a.name != "fqi",
-             f"precision={cfg.precision} is for the sac and dqn agents; algo=fqi (tabular FQI) computes in fp32")
-    _require(not cfg.compile or a.name == "sac", f"compile=true is for the SAC agents; algo={a.name} runs eager")
+    caps = _schema(a)
+    _require(cfg.precision == "fp32" or caps.mixed_precision,
+             f"precision={cfg.precision} is for the {' and '.join(_algos('mixed_precision'))} agents; "
+             f"algo={a.name} computes in fp32")
+    _require(not cfg.compile or caps.compilable,
+             f"compile=true is for the {' and '.join(_algos('compilable')).upper()} agents; algo={a.name} runs eager")
     _require(cfg.threads >= 0, f"threads must be >= 0 (0 = chosen from the cores and their load), got {cfg.threads}")
     _require(cfg.seed >= 0, f"seed must be >= 0 (numpy's generators take non-negative seeds), got {cfg.seed}")
     for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
@@ -57,17 +55,8 @@ def check_ranges(cfg: DictConfig) -> None:
     for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
-    if a.name == "dqn":
-        for key in ("eps_start", "eps_end", "eval_eps"):
-            _require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
-        _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
-    if a.name == "fqi":
-        _require(a.n_step == 1, f"algo=fqi backs up exactly one step; algo.n_step must be 1, got {a.n_step}")
-        _require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
-        _require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
-        _require(0 <= a.min_project_steps, f"algo.min_project_steps must be >= 0, got {a.min_project_steps}")
-        _require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
-    check_weighting(a.weighting)
+    caps.check(a)
+    _schema(a.weighting).check(a.weighting, t.source)  # each class checks its own keys (config/*schema.py)
     _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
     _require(a.frame_slack >= 0, f"algo.frame_slack must be >= 0, got {a.frame_slack}")
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
@@ -75,20 +64,8 @@ def check_ranges(cfg: DictConfig) -> None:
              f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
 
 
-def check_weighting(w) -> None:
-    if w.name == "replay":
-        _require(w.window is None or w.window >= 1, f"algo.weighting.window must be >= 1 or null, got {w.window}")
-    if w.name == "per":
-        _require(w.alpha >= 0, f"algo.weighting.alpha must be >= 0, got {w.alpha}")
-        _require(0.0 <= w.beta0 <= 1.0, f"algo.weighting.beta0 must be in [0, 1], got {w.beta0}")
-        _require(w.eps > 0, f"algo.weighting.eps must be > 0, got {w.eps}")
-        _require(w.beta_anneal_steps is None or w.beta_anneal_steps >= 1,
-                 f"algo.weighting.beta_anneal_steps must be >= 1 or null, got {w.beta_anneal_steps}")
-    if w.name in ("discor", "discor_oracle"):
-        _require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
-        _require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
-        _require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
-        _require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
+def _algos(capability: str):
+    return [name for name, c in ALGO_SCHEMAS.items() if getattr(c, capability)]
 
 
 # What each algorithm and distribution supports is said beside its schema (config/schema.py's
@@ -150,13 +127,6 @@ def check_sources(cfg: DictConfig) -> None:
     if "exact" not in caps.sources:
         _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
                                      "algo/weighting=uniform")
-    if w.name == "onpolicy" and source == "online":
-        _require(not w.states_only, "algo.weighting.states_only is exact mode only")
-    if w.name == "discor" and source == "online":
-        _require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (algo=fqi trainer=exact); "
-                                            "online DisCor re-weights its replay batches")
-        _require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
-                                         "trainer=exact): it needs the MDP's model; online DisCor learns its error model")
 
 
 def _tabular_envs():

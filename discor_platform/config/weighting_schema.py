@@ -10,6 +10,7 @@ from omegaconf import MISSING
 
 from discor_platform.config.choices import (CriticReduce, DeltaInit, ErrorOutput, ExactBase, NextActions,
                                              NStepDiscount)
+from discor_platform.config.errors import require
 
 
 @dataclass
@@ -25,6 +26,11 @@ class WeightingConfig:
     # loop (sampled mode) and in exact-mode FQI; None where ``sources`` leaves that mode out.
     online_class: ClassVar[Optional[str]] = None
     exact_class: ClassVar[Optional[str]] = None
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        """Its own keys' ranges, and the keys that only one ``source`` (trainer.source) reads:
+        ConfigError in one line (config/validate.py calls it before any compute)."""
 
 
 @dataclass
@@ -56,6 +62,14 @@ class PERConfig(WeightingConfig):
     eps: float = 1e-6
     # Twin critics: one priority from the mean (or max) of their |delta|.
     critic_reduce: CriticReduce = CriticReduce.mean
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        require(w.alpha >= 0, f"algo.weighting.alpha must be >= 0, got {w.alpha}")
+        require(0.0 <= w.beta0 <= 1.0, f"algo.weighting.beta0 must be in [0, 1], got {w.beta0}")
+        require(w.eps > 0, f"algo.weighting.eps must be > 0, got {w.eps}")
+        require(w.beta_anneal_steps is None or w.beta_anneal_steps >= 1,
+                f"algo.weighting.beta_anneal_steps must be >= 1 or null, got {w.beta_anneal_steps}")
 
 
 @dataclass
@@ -93,6 +107,23 @@ class DisCorConfig(WeightingConfig):
     # it (what the public ports do). DQN takes pi(.|s') exactly, so both read the same there.
     next_actions: NextActions = NextActions.independent
 
+    @classmethod
+    def check_temperature(cls, w) -> None:
+        require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
+        require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
+        require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
+        require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        cls.check_temperature(w)
+        if source == "online":
+            require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (algo=fqi "
+                                               "trainer=exact); online DisCor re-weights its replay batches")
+            require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
+                                            "trainer=exact): it needs the MDP's model; online DisCor learns its "
+                                            "error model")
+
 
 @dataclass
 class DisCorOracleConfig(DisCorConfig):
@@ -105,6 +136,10 @@ class DisCorOracleConfig(DisCorConfig):
     on_device: ClassVar[bool] = False
     fusable: ClassVar[bool] = False
 
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        cls.check_temperature(w)  # its error-model fields are unused: no mode-only keys
+
 
 @dataclass
 class OnPolicyConfig(WeightingConfig):
@@ -115,6 +150,10 @@ class OnPolicyConfig(WeightingConfig):
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.OnPolicy"
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        require(source == "exact" or not w.states_only, "algo.weighting.states_only is exact mode only")
 
 
 @dataclass
@@ -136,6 +175,10 @@ class ReplayMixtureConfig(WeightingConfig):
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ReplayMixture"
     window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
     states_only: bool = False
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        require(w.window is None or w.window >= 1, f"algo.weighting.window must be >= 1 or null, got {w.window}")
 
 
 WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig,
