@@ -125,7 +125,7 @@ def test_the_results_stage_imports_no_training_code(stage):
 
 def test_every_class_a_schema_names_imports_and_builds():
     """The schemas name their implementations by string (config/schema.py, weighting_schema.py):
-    each must import, have ``build``, and exist exactly for the modes ``sources`` allows."""
+    each must import and have ``build``; ``sources`` follows from which of them exist."""
     from hydra.utils import get_class
 
     from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS
@@ -134,6 +134,8 @@ def test_every_class_a_schema_names_imports_and_builds():
         assert callable(get_class(schema.agent_class).build), name
     for name, schema in WEIGHTING_SCHEMAS.items():
         for source, path in (("online", schema.online_class), ("exact", schema.exact_class)):
-            assert (path is not None) == (source in schema.sources), (name, source)
             if path is not None:
                 assert callable(get_class(path).build), (name, path)
+    # the one-mode distributions (tabular.md: replay is an exact-mode mixture; Unif(s, a) by 1/mu is sampled mode's)
+    assert WEIGHTING_SCHEMAS["replay"].sources == ("exact",) and WEIGHTING_SCHEMAS["uniform_sa"].sources == ("online",)
+    assert WEIGHTING_SCHEMAS["discor"].sources == ("exact", "online")

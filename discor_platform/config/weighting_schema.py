@@ -19,13 +19,19 @@ class WeightingConfig:
     it needs and supports (config/validate.py reads them; they are not config keys)."""
     name: str = MISSING
     needs_model: ClassVar[bool] = False   # defined through a tabular MDP's exact model (Q*, d^pi)
-    sources: ClassVar[Tuple[str, ...]] = ("exact", "online")  # trainer.source it may run with
+    # trainer.source it may run with: a plug-in class (its yaml's _target_) both; a schema here the
+    # modes it names a class for (derived below, from online_class and exact_class)
+    sources: ClassVar[Tuple[str, ...]] = ("exact", "online")
     on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
     fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused
     # The classes that implement it (module.Class, built by their ``build``): in the online
     # loop (sampled mode) and in exact-mode FQI; None where ``sources`` leaves that mode out.
     online_class: ClassVar[Optional[str]] = None
     exact_class: ClassVar[Optional[str]] = None
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.sources = tuple(mode for mode, impl in (("exact", cls.exact_class), ("online", cls.online_class)) if impl)
 
     @classmethod
     def check(cls, w, source: str) -> None:
@@ -162,7 +168,6 @@ class UniformSAConfig(WeightingConfig):
     distribution). In exact mode Unif(s, a) is ``uniform``."""
     name: str = "uniform_sa"
     needs_model: ClassVar[bool] = True
-    sources: ClassVar[Tuple[str, ...]] = ("online",)
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
 
 
@@ -171,7 +176,6 @@ class ReplayMixtureConfig(WeightingConfig):
     """Tabular exact mode: the mean of all past on-policy visitations (an infinite replay)."""
     name: str = "replay"
     needs_model: ClassVar[bool] = True
-    sources: ClassVar[Tuple[str, ...]] = ("exact",)
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ReplayMixture"
     window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
     states_only: bool = False
