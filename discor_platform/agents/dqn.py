@@ -38,7 +38,7 @@ def weighted_td_loss(q, target, weights, huber: bool):
     return (weights * per_sample).sum(-1)
 
 
-class DQN:
+class DQN(fused.Fusable):
     n_critics = 1
     # DisCor's weights and error target both take E_{a'~pi(.|s')} Delta_bar(s', a') exactly:
     # the agent proposes pi(.|s') (one-hot greedy, or Boltzmann with a soft temperature).
@@ -162,7 +162,7 @@ class DQN:
         self._copied = self.updates % self.target_update_period == 0
         if self._copied:
             hard_update_(self.q_target, self.q)
-        for single in self.seed_agents:  # fused: each seed's own agent counts as its single run would
+        for single in self.singles:  # fused: each seed's own agent counts as its single run would
             single.updates, single._copied = self.updates, self._copied
         td = (q - target).detach()
         # [n_critics = 1, B] per-sample outputs ([K, 1, B] with seeds); scalars (or one per seed)
@@ -170,39 +170,22 @@ class DQN:
                 "abs_td_mean": td.abs().mean(-1), "td_error": td.unsqueeze(-2), "q": q.detach().unsqueeze(-2),
                 "target": target}
 
-    n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
-    seed_agents = ()
+    # K seeds trained together (agents/fused.py's Fusable.fuse): what is stacked, and its optimiser
+    fused_networks = {"q": "opt", "q_target": None}
+    fused_counters = ("updates",)
 
-    @classmethod
-    def fuse(cls, agents):
-        """One agent that trains the single-seed ``agents`` together (agents/fused.py)."""
-        K, first = len(agents), agents[0]
-        self = copy.copy(first)
-        self.n_seeds, self.seed_agents = K, list(agents)
-        self.q = fused.StackedPerActionNet([a.q for a in agents])
-        self.q_target = flatten_(fused.StackedPerActionNet([a.q_target for a in agents]).requires_grad_(False))
-        self.opt = self._optimizer(self.q, K)
-        for name in ("q", "q_target"):
-            fused.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
-        return self
+    def stack(self, name: str, modules):
+        return fused.StackedPerActionNet(modules)
+
+    def fused_optimizer(self, name: str, stacked, n_seeds: int):
+        return self._optimizer(stacked, n_seeds)
+
+    def after_seed_load(self) -> None:
+        self._copied = False
 
     def fuse_error_models(self, models) -> nn.Module:
         """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
         return ActionIndexed(fused.StackedPerActionNet([m.net for m in models]))
-
-    def seed_state_dict(self, k: int) -> dict:
-        """Seed k's state in a single run's format (its networks are views of the stacks)."""
-        single = self.seed_agents[k]
-        return {"q": single.q.state_dict(), "q_target": single.q_target.state_dict(),
-                "opt": self.opt.seed_state_dict(k), "updates": self.updates}
-
-    def load_seed_state_dict(self, k: int, state: dict) -> None:
-        single = self.seed_agents[k]
-        single.q.load_state_dict(state["q"])
-        single.q_target.load_state_dict(state["q_target"])
-        self.opt.load_seed_state_dict(k, state["opt"])
-        self.updates = int(state["updates"])  # the seeds update in step: the same count
-        self._copied = False
 
     def state_dict(self) -> dict:
         return {"q": self.q.state_dict(), "q_target": self.q_target.state_dict(), "opt": self.opt.state_dict(),

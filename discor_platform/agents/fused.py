@@ -10,12 +10,13 @@ depends on its own parameters only, so one step on the stack is K independent st
 """
 from __future__ import annotations
 
-from typing import Callable, List, Sequence
+import copy
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import torch
 from torch import nn
 
-from discor_platform.agents.flat import COUNTERS, FlatOptimizer, as_flat_state
+from discor_platform.agents.flat import COUNTERS, FlatOptimizer, as_flat_state, flatten_
 from discor_platform.agents.networks import EnsembleMLP, NatureCNN, PerActionNet
 
 
@@ -161,3 +162,76 @@ def stack_params(tensors: List[torch.Tensor], requires_grad: bool) -> torch.Tens
     for k, t in enumerate(tensors):
         t.data = stacked.data[k]
     return stacked
+
+
+class Fusable:
+    """What makes K single-seed objects (an agent, DisCor's error models) one fused object, in
+    one place: each class says which of its networks and tensors are stacked and which
+    optimiser each has, how a network is stacked (``stack``) and how a fused optimiser is made
+    (``fused_optimizer``; both get ``fuse``'s context, e.g. DisCor's fused agent); ``fuse``,
+    ``seed_state_dict`` and ``load_seed_state_dict`` follow.
+    A seed's state is its single object's state_dict, optimisers read through the stacks."""
+    # network attribute -> its optimiser attribute (None: a target network, not trained)
+    fused_networks: Dict[str, Optional[str]] = {}
+    # [shape] tensor attribute -> its optimiser attribute or None; stacked to [K, shape]
+    fused_tensors: Dict[str, Optional[str]] = {}
+    fused_counters: Tuple[str, ...] = ()  # counts all seeds share (they update in step)
+    n_seeds = 0  # > 0: fused; its tensors then carry a leading seed axis
+    singles = ()  # the single-seed objects, whose tensors are views of the stacks
+
+    def stack(self, name: str, modules: List[nn.Module], *context) -> nn.Module:
+        raise NotImplementedError
+
+    def fused_optimizer(self, name: str, stacked, n_seeds: int, *context):
+        raise NotImplementedError
+
+    def after_fuse(self, *context) -> None:
+        """Anything else the fused object needs (e.g. its forward passes re-bound)."""
+
+    def after_seed_load(self) -> None:
+        """Reset what a load invalidates on the fused object, as the single's load does on it."""
+
+    @classmethod
+    def fuse(cls, singles, *context):
+        K = len(singles)
+        self = copy.copy(singles[0])
+        self.n_seeds, self.singles = K, list(singles)
+        for name, opt in self.fused_networks.items():
+            stacked = self.stack(name, [getattr(s, name) for s in singles], *context)
+            if opt is None:
+                stacked = flatten_(stacked.requires_grad_(False))
+            else:  # the optimiser flattens the stack (re-allocates it): before the views are bound
+                setattr(self, opt, self.fused_optimizer(opt, stacked, K, *context))
+            setattr(self, name, stacked)
+            bind_seed_views([getattr(s, name) for s in singles], stacked)
+        for name, opt in self.fused_tensors.items():
+            tensors = [getattr(s, name) for s in singles]
+            setattr(self, name, stack_params(tensors, tensors[0].requires_grad))
+            if opt is not None:
+                setattr(self, opt, self.fused_optimizer(opt, getattr(self, name), K, *context))
+        self.after_fuse(*context)
+        return self
+
+    def _tensor_optimizers(self):
+        return [(name, opt, getattr(self, opt)) for name, opt in self.fused_tensors.items() if opt is not None]
+
+    def seed_state_dict(self, k: int) -> dict:
+        """Seed k's state in its single run's format."""
+        state = self.singles[k].state_dict()  # networks and tensors: views of the stacks
+        for opt in filter(None, self.fused_networks.values()):
+            state[opt] = getattr(self, opt).seed_state_dict(k)
+        for _, opt, optimizer in self._tensor_optimizers():
+            state[opt] = vector_seed_state_dict(optimizer, k) if optimizer is not None else None
+        state.update({c: getattr(self, c) for c in self.fused_counters})
+        return state
+
+    def load_seed_state_dict(self, k: int, state: dict) -> None:
+        self.singles[k].load_state_dict(state)  # writes through the views into the stacks
+        for opt in filter(None, self.fused_networks.values()):
+            getattr(self, opt).load_seed_state_dict(k, state[opt])
+        for name, opt, optimizer in self._tensor_optimizers():
+            if optimizer is not None:
+                load_vector_seed_state_dict(optimizer, getattr(self, name), k, state[opt])
+        for c in self.fused_counters:
+            setattr(self, c, int(state[c]))
+        self.after_seed_load()

@@ -39,7 +39,7 @@ class TanhGaussianActor(nn.Module):
         return torch.tanh(u), L.tanh_gaussian_log_prob(u, mean, log_std)
 
 
-class SAC:
+class SAC(F.Fusable):
     n_critics = 2
     # DisCor's next actions are policy samples: its own (independent) or the target's (shared).
     resample_error_actions = True
@@ -71,41 +71,24 @@ class SAC:
         self.compiled = compile_
         self._bind_forwards(compile_)
 
-    n_seeds = 0  # > 0: K seeds trained together (fuse); tensors then carry a leading seed axis
+    # K seeds trained together (agents/fused.py's Fusable.fuse): what is stacked, and its optimisers
+    fused_networks = {"actor": "actor_opt", "critic": "critic_opt", "critic_target": None}
+    fused_tensors = {"log_alpha": "alpha_opt"}
 
-    @classmethod
-    def fuse(cls, agents):
-        """One agent that trains the single-seed ``agents`` together (agents/fused.py)."""
-        K, first = len(agents), agents[0]
-        self = copy.copy(first)
-        self.n_seeds, self.seed_agents = K, list(agents)
-        self.actor = copy.copy(first.actor)  # the log-std bounds; its net replaced below
-        self.actor._modules = {"net": F.stack_members([a.actor.net for a in agents])}
-        self.critic, self.critic_target = (
-            _fused_critic([getattr(a, name) for a in agents]) for name in ("critic", "critic_target"))
-        self.critic_target = flatten_(self.critic_target.requires_grad_(False))
-        self.actor_opt = F.FusedFlatOptimizer(self.actor, K, lr=self.cfg.actor_lr)
-        self.critic_opt = F.FusedFlatOptimizer(self.critic, K, lr=self.cfg.critic_lr)
-        for name in ("actor", "critic", "critic_target"):
-            F.bind_seed_views([getattr(a, name) for a in agents], getattr(self, name))
-        self.log_alpha = F.stack_params([a.log_alpha for a in agents], bool(self.cfg.learn_alpha))
-        self.alpha_opt = _temperature_optimizer(self.log_alpha, self.cfg) if self.cfg.learn_alpha else None
+    def stack(self, name: str, modules):
+        if name == "actor":
+            actor = copy.copy(modules[0])  # the log-std bounds; its net stacked
+            actor._modules = {"net": F.stack_members([a.net for a in modules])}
+            return actor
+        return _fused_critic(modules)
+
+    def fused_optimizer(self, name: str, stacked, n_seeds: int):
+        if name == "alpha_opt":
+            return _temperature_optimizer(stacked, self.cfg) if self.cfg.learn_alpha else None
+        return F.FusedFlatOptimizer(stacked, n_seeds, lr=self.cfg.actor_lr if name == "actor_opt" else self.cfg.critic_lr)
+
+    def after_fuse(self) -> None:
         self._bind_forwards(self.compiled)  # this agent's networks, not the first seed's
-        return self
-
-    def seed_state_dict(self, k: int) -> dict:
-        """Seed k's state in a single run's format."""
-        state = self.seed_agents[k].state_dict()  # networks and temperature: views of the stack
-        state.update(actor_opt=self.actor_opt.seed_state_dict(k), critic_opt=self.critic_opt.seed_state_dict(k),
-                     alpha_opt=F.vector_seed_state_dict(self.alpha_opt, k) if self.alpha_opt else None)
-        return state
-
-    def load_seed_state_dict(self, k: int, state: dict) -> None:
-        self.seed_agents[k].load_state_dict(state)
-        self.actor_opt.load_seed_state_dict(k, state["actor_opt"])
-        self.critic_opt.load_seed_state_dict(k, state["critic_opt"])
-        if self.alpha_opt is not None:
-            F.load_vector_seed_state_dict(self.alpha_opt, self.log_alpha, k, state["alpha_opt"])
 
     def _flat_obs(self, obs: torch.Tensor) -> torch.Tensor:
         """Observations [..., B, *obs_shape] as vectors [..., B, obs_dim] (any seed axis kept)."""

@@ -35,7 +35,7 @@ def _compute(agent):
 _OUTPUT = {"linear": lambda x: x, "softplus": F.softplus, "relu": F.relu}
 
 
-class DisCor:
+class DisCor(fused.Fusable):
     def __init__(self, cfg, agent, device: torch.device):
         self.cfg = cfg
         self.error_model = agent.make_error_model().to(device)
@@ -55,30 +55,16 @@ class DisCor:
     def build(cls, cfg, *, agent, device, **parts):
         return cls(cfg, agent, device)
 
-    @classmethod
-    def fuse(cls, singles, agent) -> "DisCor":
-        """One DisCor for a fused agent (agents/fused.py) from its seeds' own DisCor objects,
-        whose error models and temperatures become views of the stacked ones."""
-        K = len(singles)
-        self = copy.copy(singles[0])
-        self.singles = list(singles)
-        self.error_model = agent.fuse_error_models([d.error_model for d in singles])
-        self.error_target = flatten_(agent.fuse_error_models([d.error_target for d in singles]).requires_grad_(False))
-        self.optimizer = fused.FusedFlatOptimizer(self.error_model, K, lr=self.cfg.lr or agent.q_lr)
-        fused.bind_seed_views([d.error_model for d in singles], self.error_model)
-        fused.bind_seed_views([d.error_target for d in singles], self.error_target)
-        self.tau = fused.stack_params([d.tau for d in singles], False)  # [K, n_critics]
-        return self
+    # K seeds' error models trained together (agents/fused.py's Fusable.fuse, given the fused agent)
+    fused_networks = {"error_model": "optimizer", "error_target": None}
+    fused_tensors = {"tau": None}  # [K, n_critics]
+    fused_counters = ("learning_steps",)
 
-    def seed_state_dict(self, k: int) -> dict:
-        state = self.singles[k].state_dict()
-        state.update(optimizer=self.optimizer.seed_state_dict(k), learning_steps=self.learning_steps)
-        return state
+    def stack(self, name: str, modules, agent):
+        return agent.fuse_error_models(modules)
 
-    def load_seed_state_dict(self, k: int, state: dict) -> None:
-        self.singles[k].load_state_dict(state)
-        self.optimizer.load_seed_state_dict(k, state["optimizer"])
-        self.learning_steps = int(state["learning_steps"])
+    def fused_optimizer(self, name: str, stacked, n_seeds: int, agent):
+        return fused.FusedFlatOptimizer(stacked, n_seeds, lr=self.cfg.lr or agent.q_lr)
 
     def on_add(self, idx: np.ndarray) -> None:
         """The training distribution is a re-weighting of uniform replay: nothing to track."""
