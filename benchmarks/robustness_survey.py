@@ -47,7 +47,7 @@ BAD_INPUTS = [
     ("type", ["algo.hidden_sizes=abc"]), ("type", ["compile=maybe"]), ("type", ["deterministic=maybe"]),
     ("type", ["env.num_envs=1.5"]),
     ("range", ["trainer.total_steps=-5"]), ("range", ["algo.gamma=1.5"]), ("range", ["algo.gamma=-0.1"]),
-    ("range", ["algo.batch_size=0"]), ("range", ["algo.actor_lr=-1"]), ("range", ["algo.tau=2"]),
+    ("range", ["algo.batch_size=0"]), ("range", ["algo.actor_lr=-1"]), ("range", ["algo.target_update_rate=2"]),
     ("range", ["trainer.eval_every=0"]), ("range", ["trainer.eval_episodes=0"]),
     ("range", ["trainer.checkpoint_every=0"]), ("range", ["trainer.keep_checkpoints=0"]),
     ("range", ["trainer.log_every=0"]), ("range", ["env.num_envs=0"]), ("range", ["env.reward_noise_std=-1"]),

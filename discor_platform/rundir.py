@@ -71,11 +71,20 @@ ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto", "
                "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero"}
 
 
+def renamed_keys() -> dict:
+    """Keys renamed since runs were made (each algorithm schema's ``renamed``): old -> new."""
+    from discor_platform.config.schema import ALGO_SCHEMAS
+
+    return {f"algo.{old}": f"algo.{new}" for c in ALGO_SCHEMAS.values() for old, new in c.renamed.items()}
+
+
 def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
     saved_path = run_dir / ".hydra" / "config.yaml"
     if not saved_path.exists():
         raise ConfigError(f"{run_dir} has a run.json but no .hydra/config.yaml; it is damaged, refusing to resume")
     saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
+    renamed = renamed_keys()
+    saved = {renamed.get(k, k) if renamed.get(k) in now else k: v for k, v in saved.items()}  # same knob, new name
     saved = {**{k: v for k, v in ADDED_LATER.items() if k in now}, **saved}  # keys this configuration has
     diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
             for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]

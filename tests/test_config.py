@@ -71,6 +71,7 @@ BAD = [
     (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
     (["+typo=1"], "unknown key 'typo'"),
     (["+algo.batch_sise=3"], "unknown key 'algo.batch_sise' (did you mean 'batch_size'?)"),
+    (["algo.tau=0.01"], "'algo.tau' is now 'algo.target_update_rate'"),  # tau is DisCor's temperature alone
     (["trainer.totl_steps=5"], "trainer.totl_steps"),
     (["trainer.total_steps=abc"], "bad value for 'trainer.total_steps'"),
     (["trainer.total_steps=0"], "trainer.total_steps must be >= 1"),

@@ -109,11 +109,16 @@ def test_a_run_saved_before_newer_config_keys_still_resumes(reference, tmp_path)
             continue  # a key of another configuration (algo.weighting.exact_base: DisCor only)
         assert leaf in node
         del node[leaf]
+    saved["algo"]["tau"] = saved["algo"].pop("target_update_rate")  # its name before the rename
     (old / ".hydra" / "config.yaml").write_text(yaml.safe_dump(saved))
     out = cli(ARGS + [f"hydra.run.dir={old}"], tmp_path).stdout
     assert "already finished, nothing to do" in out
     proc = cli(ARGS + ["precision=bf16", f"hydra.run.dir={old}"], tmp_path, check=False)
     assert proc.returncode == 2 and "(precision: 'fp32' -> 'bf16')" in proc.stderr
+    saved["algo"]["tau"] = 0.01  # the same knob under its old name, another value: a different configuration
+    (old / ".hydra" / "config.yaml").write_text(yaml.safe_dump(saved))
+    proc = cli(ARGS + [f"hydra.run.dir={old}"], tmp_path, check=False)
+    assert proc.returncode == 2 and "(algo.target_update_rate: 0.01 -> 0.005)" in proc.stderr
 
 
 def test_metaworld_run_killed_mid_episode_resumes_exactly(tmp_path):

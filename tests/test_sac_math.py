@@ -133,7 +133,7 @@ def test_sac_update_target_and_td_by_independent_numpy_forward():
 
 def test_sac_update_moves_target_critic_by_polyak_rate():
     torch.manual_seed(0)
-    cfg = OmegaConf.structured(SACConfig(hidden_sizes=[8], tau=0.1))
+    cfg = OmegaConf.structured(SACConfig(hidden_sizes=[8], target_update_rate=0.1))
     spec = EnvSpec((3,), "continuous", 2, None, None, ["t"], False, 10)
     agent = SAC(cfg, spec, torch.device("cpu"))
     before_t = [p.detach().clone() for p in agent.critic_target.parameters()]

@@ -53,7 +53,7 @@ class SAC(F.Fusable):
         self.obs_dim, self.act_dim, self.obs_shape = obs_dim, act_dim, tuple(spec.obs_shape)
         self.cfg, self.device = cfg, device
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
-        self.gamma, self.tau, self.q_lr = float(cfg.gamma), float(cfg.tau), float(cfg.critic_lr)
+        self.gamma, self.target_update_rate, self.q_lr = float(cfg.gamma), float(cfg.target_update_rate), float(cfg.critic_lr)
         hidden = list(cfg.hidden_sizes)
         self.actor = TanhGaussianActor(obs_dim, act_dim, hidden, cfg.log_std_min, cfg.log_std_max).to(device)
         self.critic = StateActionEnsemble(self.n_critics, obs_dim, act_dim, hidden).to(device)
@@ -140,7 +140,7 @@ class SAC(F.Fusable):
         return next_action
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
-        L.polyak_(*matched_tensors(target, online), self.tau)
+        L.polyak_(*matched_tensors(target, online), self.target_update_rate)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
@@ -218,7 +218,7 @@ class SAC(F.Fusable):
             self.alpha_opt.step()
             info["alpha_loss"] = alpha_loss.detach()
 
-        L.polyak_(*matched_tensors(self.critic_target, self.critic), self.tau)
+        L.polyak_(*matched_tensors(self.critic_target, self.critic), self.target_update_rate)
         td = (q - target.unsqueeze(-2)).detach()
         mean = self._per_seed_mean
         info.update(

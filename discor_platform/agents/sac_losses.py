@@ -49,6 +49,6 @@ def alpha_loss(log_alpha: torch.Tensor, log_prob: torch.Tensor, target_entropy: 
 
 
 @torch.no_grad()
-def polyak_(target: Iterable[torch.Tensor], source: Iterable[torch.Tensor], tau: float) -> None:
-    """theta_bar <- (1 - tau) theta_bar + tau theta, in one fused call."""
-    torch._foreach_lerp_(list(target), list(source), tau)
+def polyak_(target: Iterable[torch.Tensor], source: Iterable[torch.Tensor], rate: float) -> None:
+    """theta_bar <- (1 - rate) theta_bar + rate theta, in one fused call (SAC's tau)."""
+    torch._foreach_lerp_(list(target), list(source), rate)

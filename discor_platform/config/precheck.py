@@ -17,7 +17,7 @@ from hydra.errors import ConfigCompositionException, MissingConfigException, Ove
 from omegaconf import OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
-from discor_platform.config.errors import ConfigError, suggest
+from discor_platform.config.errors import ConfigError, suggest, unknown_key
 from discor_platform.config.validate import validate
 
 # Composing the search path costs little; validating a product of sweeps could not.
@@ -58,8 +58,7 @@ def _one_line(err: Exception) -> str:
                 "algo=fqi trainer=exact (exact mode)")
     if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
-        leaf = str(cause.full_key).rsplit(".", 1)[-1]
-        return f"unknown key '{cause.full_key}'{suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
+        return unknown_key(cause.full_key, cause.object_type, fields)
     choice = re.match(r"Invalid value '(.*)', expected one of \[(.*)\]", str(cause).splitlines()[0]) if cause else None
     if isinstance(cause, ValidationError) and choice:  # an Enum field (config/choices.py)
         value, options = choice.group(1), choice.group(2).split(", ")

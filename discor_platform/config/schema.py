@@ -7,7 +7,7 @@ registered in Hydra's ConfigStore by :func:`register`. Every knob is documented 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, List, Optional, Tuple
+from typing import Any, ClassVar, Dict, List, Optional, Tuple
 
 from omegaconf import MISSING
 
@@ -28,6 +28,7 @@ class AlgoConfig:
     fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
     agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
     compilable: ClassVar[bool] = False            # compile=true can torch.compile its update
+    renamed: ClassVar[Dict[str, str]] = {}        # a key's old name -> its name now (refused, naming it)
     mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
     gamma: float = 0.99
     batch_size: int = 256
@@ -58,10 +59,12 @@ class SACConfig(AlgoConfig):
     fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
     compilable: ClassVar[bool] = True
+    renamed: ClassVar[Dict[str, str]] = {"tau": "target_update_rate"}  # old key -> its name now
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
-    tau: float = 0.005            # Polyak rate of the target critics
+    # Polyak rate of the target critics (SAC's tau; here tau is DisCor's temperature alone)
+    target_update_rate: float = 0.005
     init_alpha: float = 1.0
     learn_alpha: bool = True
     # None: the usual -|A| heuristic.

@@ -5,7 +5,7 @@ import dataclasses
 
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform.config.errors import ConfigError, require as _require, suggest
+from discor_platform.config.errors import ConfigError, require as _require, suggest, unknown_key
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 
@@ -20,6 +20,8 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
     for key in node.keys():
         full = f"{path}.{key}" if path else str(key)
         if key not in fields:
+            if str(key) in getattr(schema, "renamed", {}):
+                raise ConfigError(unknown_key(full, schema, fields))
             raise ConfigError(
                 f"unknown key '{full}'{suggest(str(key), fields)}; valid keys of "
                 f"{path or 'the top level'}: {', '.join(sorted(fields))}"
@@ -50,8 +52,8 @@ def check_ranges(cfg: DictConfig) -> None:
     _require(0.0 <= a.gamma < 1.0, f"algo.gamma must be in [0, 1), got {a.gamma}")
     _require(a.replay_size >= a.batch_size,
              f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
-    if "tau" in a:
-        _require(0.0 < a.tau <= 1.0, f"algo.tau must be in (0, 1], got {a.tau}")
+    if "target_update_rate" in a:
+        _require(0.0 < a.target_update_rate <= 1.0, f"algo.target_update_rate must be in (0, 1], got {a.target_update_rate}")
     for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
