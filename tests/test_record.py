@@ -14,11 +14,11 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
     assert record(root / "results" / "runs" / "exp", dest, root) == 1
     copied = sorted(p.relative_to(dest).as_posix() for p in dest.rglob("*") if p.is_file())
     base = run.relative_to(root / "results" / "runs" / "exp").as_posix()
-    assert copied == sorted(f"{base}/{n}" for n in ("run.json", "eval.csv.gz", ".hydra/config.yaml", ".hydra/hydra.yaml"))
-    import gzip
+    assert copied == sorted(f"{base}/{n}" for n in ("run.json", "eval.csv.xz", ".hydra/config.yaml", ".hydra/hydra.yaml"))
+    import lzma
 
     # make_run's integral floats (0.0, 1.0) are kept exactly, as integers
-    assert gzip.decompress((dest / base / "eval.csv.gz").read_bytes()).decode().splitlines()[1:] == [
+    assert lzma.decompress((dest / base / "eval.csv.xz").read_bytes()).decode().splitlines()[1:] == [
         "0,pendulum,5,0,0,", "10,pendulum,5,1,0,"]
     from discor_platform.analysis.collect import collect
 
@@ -44,7 +44,7 @@ def test_a_compressed_report_writes_the_tidy_table_gzipped_and_byte_identical_tw
 
 
 def test_compact_csv_keeps_6_significant_digits_and_integral_columns_exactly():
-    import gzip
+    import lzma
 
     from discor_platform.analysis.record import compact_csv
 
@@ -52,25 +52,34 @@ def test_compact_csv_keeps_6_significant_digits_and_integral_columns_exactly():
             "1000001,mdp,,0.12345678901,1.0000004\n"
             "1000002,mdp,123456789,-98765.4321,\n")
     out = compact_csv(text)
-    assert gzip.decompress(out).decode() == ("step,task,updates,q_mean,ratio\n"
+    assert lzma.decompress(out).decode() == ("step,task,updates,q_mean,ratio\n"
                                              "1000001,mdp,,0.123457,1\n"
                                              "1000002,mdp,123456789,-98765.4,\n")
-    assert compact_csv(gzip.decompress(out).decode()) == out  # applied to its own output: the same bytes
+    assert compact_csv(lzma.decompress(out).decode()) == out  # applied to its own output: the same bytes
     torn = "step,q_mean\n1,0.5\n2,0.25,7,8\n"  # a line with too many fields: kept whole, for the reader
-    assert gzip.decompress(compact_csv(torn)).decode() == torn
+    assert lzma.decompress(compact_csv(torn)).decode() == torn
 
 
 def test_compact_rewrites_an_older_record_in_place_and_reports_a_damaged_log(tmp_path, capsys):
     import gzip
+    import lzma
 
+    from discor_platform.analysis.collect import collect
     from discor_platform.analysis.record import main
 
     run = make_run(tmp_path / "runs", values=(0.333333333333, 2.0))
     (run / "eval.csv.gz").write_bytes(gzip.compress((run / "eval.csv").read_bytes()))
     (run / "eval.csv").unlink()
     (run / "train.csv.gz").write_bytes(b"not gzip")
+    live = make_run(tmp_path / "runs", seed=1)  # a plain CSV is a live run's log: never touched
+    before = (live / "eval.csv").read_bytes()
     assert main(["--compact", str(tmp_path / "runs")]) == 0
-    assert gzip.decompress((run / "eval.csv.gz").read_bytes()).decode().splitlines()[1].split(",")[3] == "0.333333"
+    assert not (run / "eval.csv.gz").exists()  # replaced by its .xz
+    assert lzma.decompress((run / "eval.csv.xz").read_bytes()).decode().splitlines()[1].split(",")[3] == "0.333333"
     assert (run / "train.csv.gz").read_bytes() == b"not gzip"
+    assert (live / "eval.csv").read_bytes() == before and not (live / "eval.csv.xz").exists()
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "train.csv.gz left as it is" in err[0]
+    (run / "train.csv.gz").unlink()
+    runs, _ = collect([tmp_path / "runs"])  # the report reads the .xz
+    assert sorted(r.eval["return_mean"].iloc[0] for r in runs) == [0.0, 0.333333]

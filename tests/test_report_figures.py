@@ -94,6 +94,11 @@ def test_figures_keep_text_as_text_a_palette_png_and_a_long_legend_off_the_curve
     _save(fig, tmp_path, "f")
     svg = (tmp_path / "f.svg").read_text()
     assert ">FQI iterations</text>" in svg and ">config 7</text>" in svg  # searchable, editable text
+    import re
+
+    coords = [x for d in re.findall(r'\sd="([^"]*)"', svg) for x in re.findall(r"-?[\d.]+", d)]
+    assert coords and all(len(x.partition(".")[2]) <= 2 for x in coords)  # paths to 0.01 pt
+    assert any("." in x for x in coords)  # rounded, not truncated to integers
     png = Image.open(tmp_path / "f.png")
     assert png.mode == "P" and png.size[0] > 4 * 110  # palette; the legend widened the picture
     fig, ax = plt.subplots()

@@ -88,9 +88,12 @@ def _status(path: Path, info: dict) -> str:
 
 
 def log_file(run: Path, name: str) -> Path:
-    """A run's CSV, or its gzipped copy in a results record (analysis/record.py)."""
-    plain = run / name
-    return plain if plain.is_file() or not (run / f"{name}.gz").is_file() else run / f"{name}.gz"
+    """A run's CSV, or its compressed copy in a results record (analysis/record.py: .xz; .gz
+    in older records). pandas reads each by its suffix."""
+    for path in (run / name, run / f"{name}.xz", run / f"{name}.gz"):
+        if path.is_file():
+            return path
+    return run / name
 
 
 def load_run(path: Path) -> Run:

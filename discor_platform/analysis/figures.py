@@ -26,6 +26,19 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", text)[:80]
 
 
+_PATH_DATA = re.compile(r'(\sd=")([^"]*)(")')
+_NUMBER = re.compile(r"-?\d+\.\d+")
+
+
+def _round_path(m: re.Match) -> str:
+    """A path's coordinates to 0.01 pt (matplotlib writes 1e-6 pt): the same picture, ~10% fewer bytes."""
+    def short(n: re.Match) -> str:
+        v = f"{float(n.group()):.2f}".rstrip("0").rstrip(".")
+        return "0" if v == "-0" else v
+
+    return m.group(1) + _NUMBER.sub(short, m.group(2)) + m.group(3)
+
+
 def _save(fig, out: Path, name: str) -> List[str]:
     out.mkdir(parents=True, exist_ok=True)
     width = fig.get_size_inches()[0]
@@ -36,7 +49,9 @@ def _save(fig, out: Path, name: str) -> List[str]:
     rgba = Image.open(buf).convert("RGBA")
     rgb = Image.alpha_composite(Image.new("RGBA", rgba.size, "white"), rgba).convert("RGB")
     rgb.quantize(256, method=Image.Quantize.MEDIANCUT).save(out / f"{name}.png", optimize=True)
-    fig.savefig(out / f"{name}.svg", dpi=dpi, bbox_inches="tight", metadata={"Date": None})  # dpi: rasterized bands
+    svg = io.StringIO()
+    fig.savefig(svg, format="svg", dpi=dpi, bbox_inches="tight", metadata={"Date": None})  # dpi: rasterized bands
+    (out / f"{name}.svg").write_text(_PATH_DATA.sub(_round_path, svg.getvalue()))
     plt.close(fig)
     return [f"{name}.png", f"{name}.svg"]
 

@@ -1,18 +1,19 @@
 """Copy runs' small files into a results record, so its report regenerates from them and any
 run re-runs from its recorded overrides: run.json, .hydra/*.yaml, and eval.csv, train.csv
-gzipped with their floats at 6 significant digits (eval.csv.gz, train.csv.gz: a 300-iteration
-tabular run's logs shrink ~7x; the report reads either). Never checkpoints, replay or logs.
+xz-compressed with their floats at 6 significant digits (eval.csv.xz, train.csv.xz: a 300-iteration
+tabular run's logs shrink ~9x; the report reads these, gzipped ones or plain CSVs). Never checkpoints, replay or logs.
 Absolute paths of this machine inside them (Hydra's cwd and output dir) become paths relative to
 the working directory the runs were started from.
 
     python -m discor_platform.analysis.record results/runs/tabular_exact results/tabular_exact/runs
-    python -m discor_platform.analysis.record --compact results/tabular_exact/runs   # an older record, in place
+    python -m discor_platform.analysis.record --compact results/tabular_exact/runs   # an older record (.gz), in place
 """
 from __future__ import annotations
 
 import argparse
 import gzip
 import io
+import lzma
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -28,38 +29,46 @@ FLOAT_DIGITS = "%.6g"  # 6 significant digits: far below seed noise, and every f
 
 
 def compact_csv(text: str) -> bytes:
-    """A log as the record keeps it: gzipped (mtime 0: the same bytes every time), integral columns
-    (steps, counts; float only where a cell is empty) written exactly, other floats at FLOAT_DIGITS.
+    """A log as the record keeps it: xz (LZMA: a fifth smaller than gzip on these logs, and no
+    timestamp: the same bytes every time), integral columns (steps, counts; float only where a
+    cell is empty) written exactly, other floats at FLOAT_DIGITS.
     Applying it to its own output changes nothing; a log pandas cannot parse (a torn line) is kept
     as it is, for the report's reader to drop its damaged lines with a warning."""
     try:
         df = pd.read_csv(io.StringIO(text))
     except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
-        return gzip.compress(text.encode(), mtime=0)
+        return lzma.compress(text.encode())
     for col in df.columns[df.dtypes == float]:
         values = df[col].dropna()
         if len(values) and (values % 1 == 0).all() and values.abs().max() < 2 ** 53:
             df[col] = df[col].astype("Int64")
     out = df.to_csv(index=False, float_format=FLOAT_DIGITS, lineterminator="\n")
-    return gzip.compress(out.encode(), mtime=0)
+    return lzma.compress(out.encode())
 
 
 def compact(dest: Path) -> int:
-    """Rewrite a record's eval.csv.gz / train.csv.gz files in place as compact_csv writes them."""
+    """Rewrite a record's compressed logs (eval.csv / train.csv, .gz or .xz) in place as
+    compact_csv writes them: name.csv.xz, a .gz removed once its .xz is whole. Plain CSVs are
+    left alone: they are a live run's own logs, not a record's."""
     n = 0
-    for path in sorted(dest.rglob("*.csv.gz")):
-        if path.parent.name == "figures" or not (path.parent / "run.json").is_file():
-            continue  # only runs' logs, not a report's tables
+    for path in sorted(p for p in dest.rglob("*.csv*") if p.name.split(".csv")[0] in ("eval", "train")):
+        if not (path.parent / "run.json").is_file() or path.suffix not in (".gz", ".xz"):
+            continue  # only a record's logs
         try:
-            data = compact_csv(gzip.decompress(path.read_bytes()).decode())
-        except (OSError, EOFError, UnicodeDecodeError) as e:
-            print(f"discor_platform.analysis.record: warning: {path} left as it is: not a readable gzipped CSV ({e})",
+            raw = path.read_bytes()
+            text = (gzip.decompress(raw) if path.suffix == ".gz" else lzma.decompress(raw)).decode()
+        except (OSError, EOFError, UnicodeDecodeError, lzma.LZMAError) as e:
+            print(f"discor_platform.analysis.record: warning: {path} left as it is: not a readable log ({e})",
                   file=sys.stderr)
             continue
-        if data != path.read_bytes():
-            tmp = path.with_name(path.name + ".tmp")
+        target = path.parent / (path.name.split(".csv")[0] + ".csv.xz")
+        data = compact_csv(text)
+        if not target.is_file() or target.read_bytes() != data:
+            tmp = target.with_name(target.name + ".tmp")
             tmp.write_bytes(data)
-            tmp.replace(path)  # atomic: a killed rewrite leaves the old file whole
+            tmp.replace(target)  # atomic: a killed rewrite leaves the old file whole
+        if path != target:
+            path.unlink()
         n += 1
     return n
 
@@ -77,7 +86,7 @@ def record(source: Path, dest: Path, root: Path) -> int:
             (target / name).parent.mkdir(parents=True, exist_ok=True)
             text = src.read_text().replace(f"{root}/", "").replace(str(root), ".")
             if name.endswith(".csv"):
-                (target / f"{name}.gz").write_bytes(compact_csv(text))
+                (target / f"{name}.xz").write_bytes(compact_csv(text))
             else:
                 (target / name).write_text(text)
         n += 1
