@@ -55,12 +55,13 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         (out / "summary.md").write_text(summary_md)
         finals = {(r.config_id, int(r.seed)): r.value for r in final.itertuples()}
         suite_of = {r.label["env"]: r.label["suite"] for r in runs}
-        grid(panels.curve_grid(curves, metric, fig_dir, style, f"grid_curve_{metric}"),
-             f"{metric}: every environment")
+        main_grid = panels.curve_grid(curves, metric, fig_dir, style, f"grid_curve_{metric}")
+        grid(main_grid, f"{metric}: every environment")
         grid(panels.final_grid(summ, metric, fig_dir, style, f"grid_final_{metric}"), f"final {metric}: every environment")
-        for env, f in figures.learning_curves(curves, metric, fig_dir, style).items():
+        svg = main_grid is None  # several environments: the grids hold each panel in vector, the dashboard its PNG
+        for env, f in figures.learning_curves(curves, metric, fig_dir, style, svg=svg).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: learning curves"})
-        for env, f in figures.final_bars(summ, metric, fig_dir, style).items():
+        for env, f in figures.final_bars(summ, metric, fig_dir, style, svg=svg).items():
             figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric}"})
         for extra in extra_metrics(runs):
             e_curves = agg.learning_curves(table, extra)

@@ -39,7 +39,7 @@ def _round_path(m: re.Match) -> str:
     return m.group(1) + _NUMBER.sub(short, m.group(2)) + m.group(3)
 
 
-def _save(fig, out: Path, name: str) -> List[str]:
+def _save(fig, out: Path, name: str, svg: bool = True) -> List[str]:
     out.mkdir(parents=True, exist_ok=True)
     width = fig.get_size_inches()[0]
     dpi = 110 if width <= 8 else 80  # wide panel grids: ~1200 px across is plenty on screen
@@ -49,9 +49,12 @@ def _save(fig, out: Path, name: str) -> List[str]:
     rgba = Image.open(buf).convert("RGBA")
     rgb = Image.alpha_composite(Image.new("RGBA", rgba.size, "white"), rgba).convert("RGB")
     rgb.quantize(256, method=Image.Quantize.MEDIANCUT).save(out / f"{name}.png", optimize=True)
-    svg = io.StringIO()
-    fig.savefig(svg, format="svg", dpi=dpi, bbox_inches="tight", metadata={"Date": None})  # dpi: rasterized bands
-    (out / f"{name}.svg").write_text(_PATH_DATA.sub(_round_path, svg.getvalue()))
+    if not svg:  # a panel a grid figure repeats, in vector there
+        plt.close(fig)
+        return [f"{name}.png"]
+    text = io.StringIO()
+    fig.savefig(text, format="svg", dpi=dpi, bbox_inches="tight", metadata={"Date": None})  # dpi: rasterized bands
+    (out / f"{name}.svg").write_text(_PATH_DATA.sub(_round_path, text.getvalue()))
     plt.close(fig)
     return [f"{name}.png", f"{name}.svg"]
 
@@ -99,8 +102,9 @@ def plot_bars(ax, g: pd.DataFrame, style, ticks: bool = True) -> None:
     ax.grid(axis="y", alpha=0.3)
 
 
-def learning_curves(curves: pd.DataFrame, metric: str, out: Path, style, prefix: str = "curve") -> Dict[str, str]:
-    """One figure per environment: mean over seeds with a 95% bootstrap band."""
+def learning_curves(curves: pd.DataFrame, metric: str, out: Path, style, prefix: str = "curve",
+                    svg: bool = True) -> Dict[str, str]:
+    """One figure per environment: mean over seeds with a 95% bootstrap band (``svg`` false: PNG only)."""
     figs = {}
     for env, g in curves.groupby("env"):
         fig, ax = plt.subplots(figsize=(6, 4))
@@ -108,17 +112,18 @@ def learning_curves(curves: pd.DataFrame, metric: str, out: Path, style, prefix:
         ax.set(xlabel=style.xlabel(env), ylabel=metric.replace("_", " "), title=f"{env}: mean and 95% CI over seeds")
         legend(ax)
         ax.grid(alpha=0.3)
-        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}")[0]
+        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}", svg)[0]
     return figs
 
 
-def final_bars(summary: pd.DataFrame, metric: str, out: Path, style, prefix: str = "final") -> Dict[str, str]:
+def final_bars(summary: pd.DataFrame, metric: str, out: Path, style, prefix: str = "final",
+               svg: bool = True) -> Dict[str, str]:
     figs = {}
     for env, g in summary.groupby("env"):
         fig, ax = plt.subplots(figsize=(max(4, 0.9 * len(g) + 1), 3.5))
         plot_bars(ax, g, style)
         ax.set(ylabel=f"final {metric.replace('_', ' ')}", title=f"{env}: final value, 95% CI")
-        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}")[0]
+        figs[env] = _save(fig, out, f"{prefix}_{_slug(env)}", svg)[0]
     return figs
 
 
