@@ -63,6 +63,8 @@ def test_an_exact_mode_report_has_grids_the_error_figure_and_fqi_iterations(tmp_
     figs = {p.name for p in (out / "figures").iterdir()}
     assert {"grid_curve_return_mean.png", "grid_final_return_mean.png", "grid_curve_value_error.png",
             "delta_vs_value_error.png"} <= figs
+    # two environments: each one's own curve is a PNG for the dashboard; its vector panel is in the grid
+    assert {"curve_cliffwalk.png", "grid_curve_return_mean.svg"} <= figs and "curve_cliffwalk.svg" not in figs
     assert seen.get("FQI iterations", 0) > 0 and "environment steps" not in seen
 
 
