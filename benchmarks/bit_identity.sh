@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Are two commits' results the same bytes? Runs the quickstart (9 runs), a seeds=2 DisCor-SAC run,
 # a tabular exact-mode DisCor run and a Pong DisCor-DQN smoke run at each commit (a git worktree
-# each, one after the other), then compares every eval.csv by path.
+# each, one after the other; one torch thread each, as the thread governor would pick another count
+# on a loaded machine and change the last bits of a sum), then compares every eval.csv by path.
 #   bash benchmarks/bit_identity.sh <old-commit> [<new-commit>, default HEAD]
 set -euo pipefail
 export LC_ALL=C
@@ -14,12 +15,12 @@ for c in "$old" "$new"; do
   git worktree add -f --detach "$tree" "$c" >/dev/null
   mkdir -p "$out"
   (cd "$out" && export PYTHONPATH="$tree" &&
-   "$PY" -m discor_platform experiment=quickstart trainer.progress_bar=false >/dev/null &&
+   "$PY" -m discor_platform experiment=quickstart trainer.progress_bar=false threads=1 >/dev/null &&
    "$PY" -m discor_platform env=pendulum algo=discor_sac seeds=2 trainer.total_steps=2000 trainer.warmup_steps=500 \
-     trainer.eval_every=1000 trainer.progress_bar=false hydra.run.dir="$out/fused" >/dev/null &&
+     trainer.eval_every=1000 trainer.progress_bar=false threads=1 hydra.run.dir="$out/fused" >/dev/null &&
    "$PY" -m discor_platform env=grid16randomobs algo=fqi trainer=exact algo/weighting=discor trainer.total_steps=30 \
-     trainer.progress_bar=false hydra.run.dir="$out/exact" >/dev/null &&
-   "$PY" -m discor_platform experiment=smoke env=pong algo=discor_dqn trainer.progress_bar=false \
+     trainer.progress_bar=false threads=1 hydra.run.dir="$out/exact" >/dev/null &&
+   "$PY" -m discor_platform experiment=smoke env=pong algo=discor_dqn trainer.progress_bar=false threads=1 \
      hydra.run.dir="$out/pong" >/dev/null)
   git worktree remove --force "$tree"
 done

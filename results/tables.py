@@ -112,9 +112,11 @@ def main() -> None:
             out += [f"## quickstart (Pendulum, 6000 steps): final {metric}", "",
                     per_env_table("quickstart", metric, mean_over_envs=False), ""]
     if (HERE / "gym_noisy" / "evaluations.csv.gz").is_file():
+        steps = pd.read_csv(HERE / "gym_noisy" / "evaluations.csv.gz").groupby("env")["step"].max()
+        budget = ", ".join(f"{env} {int(s) // 1000}k" for env, s in steps.items())  # each env's own budget
         for metric, reduce, what in (
-                ("return_mean", "last", "final clean-reward evaluation return (100k steps)"),
-                ("return_mean", "mean", "clean-reward evaluation return, mean over the 11 evaluations (0-100k)"),
+                ("return_mean", "last", f"final clean-reward evaluation return ({budget} steps)"),
+                ("return_mean", "mean", f"clean-reward evaluation return, mean over the evaluations (0 to {budget})"),
                 ("mc_q_abs_error", "last", "final mean |Q - G| (Monte-Carlo check)"),
                 ("mc_delta_covers_frac", "last", "final fraction with Delta >= |Q - G|")):
             out += [f"## gym_noisy (Fig. 15, r + N(0, 1)): {what}", "",
@@ -128,13 +130,15 @@ def main() -> None:
     if (HERE / "gym_noisy" / "evaluations.csv.gz").is_file():
         t = pd.read_csv(HERE / "gym_noisy" / "evaluations.csv.gz")
         t = t[t["step"] <= 50000]
-        at = t[t["step"] == 50000].set_index(["config", "seed"])["return_mean"]
-        mean = t.groupby(["config", "seed"])["return_mean"].mean()
         labels = short_labels(t["config"].unique())
+        at = t[t["step"] == 50000].set_index(["env", "config", "seed"])["return_mean"]
+        mean = t.groupby(["env", "config", "seed"])["return_mean"].mean()
         out += ["## gym_noisy at the clean control's budget (50k steps): evaluation return at 50k, and its mean "
-                "over the 6 evaluations 0-50k", "", "| configuration | n | at 50k | mean 0-50k |", "|---|---|---|---|"]
-        out += [f"| {labels[c]} | {mean[c].size} | {cell(at[c])} | {cell(mean[c])} |"
-                for c in sorted(labels, key=labels.get)]
+                "over the 6 evaluations 0-50k", "", "| env | configuration | n | at 50k | mean 0-50k |",
+                "|---|---|---|---|---|"]
+        out += [f"| {env} | {labels[c]} | {mean[env, c].size} | {cell(at[env, c])} | {cell(mean[env, c])} |"
+                for env in sorted(t["env"].unique()) for c in sorted(labels, key=labels.get)
+                if (env, c) in mean.index.droplevel("seed")]
         out += [""]
     if (HERE / "tabular_tree" / "solve.md").is_file():
         out += ["## tabular_tree (Theorem 2.1): FQI iterations until solved", "",
