@@ -51,8 +51,8 @@ def compact(dest: Path) -> int:
     compact_csv writes them: name.csv.xz, a .gz removed once its .xz is whole. Plain CSVs are
     left alone: they are a live run's own logs, not a record's."""
     n = 0
-    for path in sorted(p for p in dest.rglob("*.csv*") if p.name.split(".csv")[0] in ("eval", "train")):
-        if not (path.parent / "run.json").is_file() or path.suffix not in (".gz", ".xz"):
+    for path in sorted(p for p in dest.rglob("*.csv.[gx]z") if p.name.split(".csv")[0] in ("eval", "train")):
+        if not (path.parent / "run.json").is_file():
             continue  # only a record's logs
         try:
             raw = path.read_bytes()
@@ -61,7 +61,7 @@ def compact(dest: Path) -> int:
             print(f"discor_platform.analysis.record: warning: {path} left as it is: not a readable log ({e})",
                   file=sys.stderr)
             continue
-        target = path.parent / (path.name.split(".csv")[0] + ".csv.xz")
+        target = path.with_suffix(".xz")  # eval.csv.gz -> eval.csv.xz
         data = compact_csv(text)
         if not target.is_file() or target.read_bytes() != data:
             tmp = target.with_name(target.name + ".tmp")

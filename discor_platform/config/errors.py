@@ -16,14 +16,15 @@ def require(ok: bool, msg: str) -> None:
         raise ConfigError(msg)
 
 
-def unknown_key(full_key: str, schema, fields) -> str:
+def unknown_key(full_key: str, schema, fields, where: str = "") -> str:
     """The one line for a key a schema does not have: the key's new name if it was renamed
-    (the schema's ``renamed``), else the closest field and all valid ones."""
+    (the schema's ``renamed``), else the closest field and all valid ones (of ``where``)."""
     prefix, _, leaf = str(full_key).rpartition(".")
     new = getattr(schema, "renamed", {}).get(leaf)
     if new is not None:
         return f"'{full_key}' is now '{prefix + '.' if prefix else ''}{new}'"
-    return f"unknown key '{full_key}'{suggest(leaf, fields)}; valid keys: {', '.join(sorted(fields))}"
+    return (f"unknown key '{full_key}'{suggest(leaf, fields)}; valid keys{' of ' + where if where else ''}: "
+            f"{', '.join(sorted(fields))}")
 
 
 def suggest(word: str, choices) -> str:

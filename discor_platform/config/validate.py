@@ -5,7 +5,7 @@ import dataclasses
 
 from omegaconf import DictConfig, OmegaConf
 
-from discor_platform.config.errors import ConfigError, require as _require, suggest, unknown_key
+from discor_platform.config.errors import ConfigError, require as _require, unknown_key
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 
@@ -20,12 +20,7 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
     for key in node.keys():
         full = f"{path}.{key}" if path else str(key)
         if key not in fields:
-            if str(key) in getattr(schema, "renamed", {}):
-                raise ConfigError(unknown_key(full, schema, fields))
-            raise ConfigError(
-                f"unknown key '{full}'{suggest(str(key), fields)}; valid keys of "
-                f"{path or 'the top level'}: {', '.join(sorted(fields))}"
-            )
+            raise ConfigError(unknown_key(full, schema, fields, where=path or "the top level"))
         child = node._get_node(key)
         if isinstance(child, DictConfig) and not child._is_none() and not child._is_missing():
             check_known_keys(child, full)
