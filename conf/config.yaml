@@ -8,6 +8,10 @@ defaults:
   # Before the experiment: a preset may set seed, threads, ... too.
   - _self_
   - optional experiment: null
+  # The batch (and replay size) of experiment=smoke and +debug=smoke, only for the agents that
+  # have a replay (trainer=default; exact FQI has neither key)
+  - optional protocol/smoke_batch@_global_: ${oc.select:experiment,none}_${trainer}
+  - optional protocol/smoke_replay@_global_: ${oc.select:debug,none}_${trainer}
   # Job log lines go to the terminal, not to a file in the run directory: a refused command
   # (a foreign directory, a finished run) leaves every directory as it was.
   - override hydra/job_logging: stdout

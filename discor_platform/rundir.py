@@ -71,6 +71,11 @@ ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto", "
                "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero"}
 
 
+# Keys dropped from a schema where they never had an effect (exact FQI fits every (s, a) and
+# keeps no replay): a saved config that has one resumes without it.
+REMOVED_LATER = ("algo.batch_size", "algo.replay_size", "algo.n_step", "algo.task_balanced", "algo.frame_slack")
+
+
 def renamed_keys() -> dict:
     """Keys renamed since runs were made (each algorithm schema's ``renamed``): old -> new."""
     from discor_platform.config.schema import ALGO_SCHEMAS
@@ -86,6 +91,7 @@ def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
     renamed = renamed_keys()
     saved = {renamed.get(k, k) if renamed.get(k) in now else k: v for k, v in saved.items()}  # same knob, new name
     saved = {**{k: v for k, v in ADDED_LATER.items() if k in now}, **saved}  # keys this configuration has
+    saved = {k: v for k, v in saved.items() if k in now or k not in REMOVED_LATER}
     diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
             for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]
     if diff:

@@ -22,7 +22,7 @@ HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().pare
 
 def finals(exp: str, metric: str, reduce: str = "last", part: str | None = None) -> pd.DataFrame:
     """Each run's value of ``metric`` at its last evaluation (or its mean over evaluations);
-    with ``part`` (e.g. "soft_temperature=0.1"), only the configurations whose label has it,
+    with ``part`` (e.g. "alpha=0.1"), only the configurations whose label has it,
     labelled without it."""
     t = pd.read_csv(HERE / exp / "evaluations.csv.gz")
     t = t[t[metric].notna()].sort_values("step")
@@ -84,7 +84,7 @@ def main() -> None:
                 ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
             for entropy in ("0.01", "0.1"):
                 out += [f"## tabular_exact, entropy {entropy}: {what}", "",
-                        per_env_table("tabular_exact", metric, order, reduce=reduce, part=f"soft_temperature={entropy}"), ""]
+                        per_env_table("tabular_exact", metric, order, reduce=reduce, part=f"alpha={entropy}"), ""]
     if (HERE / "tabular_discor_variants" / "evaluations.csv.gz").is_file():
         for metric, reduce, what in (
                 ("normalized_return_smoothed", "last", "final smoothed normalised return"),
@@ -102,7 +102,7 @@ def main() -> None:
             for entropy, mdps in (("0.01", "3 MDPs"), ("0.1", "2 MDPs")):
                 out += [f"## tabular_sampled (sampled mode, {mdps}, entropy {entropy}): {what}", "",
                         per_env_table("tabular_sampled", metric, ["uniform", "per", "discor", "discor_oracle"],
-                                      reduce=reduce, part=f"soft_temperature={entropy}"), ""]
+                                      reduce=reduce, part=f"alpha={entropy}"), ""]
     if (HERE / "tabular_motivation" / "evaluations.csv.gz").is_file():
         for metric in ("value_error", "return_mean"):
             out += [f"## tabular_motivation (Fig. 3, grid16randomobs): final {metric}", "",

@@ -59,7 +59,7 @@ def _by_hand(agent, discor, batch, policy_net, temperature):
 @pytest.mark.parametrize("reading", ["online", "target"])
 @pytest.mark.parametrize("temperature", [0.0, 0.5])
 def test_discor_dqn_weights_and_error_targets_by_hand(reading, temperature):
-    agent = _agent(soft_temperature=temperature, error_next_action=reading, gamma=0.9, double=temperature == 0)
+    agent = _agent(alpha=temperature, error_next_action=reading, gamma=0.9, double=temperature == 0)
     discor = DisCor(OmegaConf.structured(DisCorConfig()), agent, CPU)
     batch = _batch()
     policy_net = agent.q if reading == "online" else agent.q_target

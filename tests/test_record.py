@@ -1,4 +1,6 @@
 """The results record keeps each run's small files, without this machine's paths."""
+from pathlib import Path
+
 from discor_platform.analysis.record import record
 from conftest import make_run
 
@@ -83,3 +85,60 @@ def test_compact_rewrites_an_older_record_in_place_and_reports_a_damaged_log(tmp
     (run / "train.csv.gz").unlink()
     runs, _ = collect([tmp_path / "runs"])  # the report reads the .xz
     assert sorted(r.eval["return_mean"].iloc[0] for r in runs) == [0.0, 0.333333]
+
+
+RECORDED = ["tabular_exact/runs/cliffwalk/fqi-00d0595f/seed0",   # FQI at alpha 0.1
+            "gym_noisy/runs/halfcheetah/sac-b084403e/seed7215"]  # SAC
+
+
+def _as_before_the_renames(run):
+    """The run's .hydra files as a record made before the renames had them."""
+    import yaml
+
+    hydra = run / ".hydra"
+    for name in ("overrides.yaml", "hydra.yaml"):
+        path = hydra / name
+        path.write_text(path.read_text().replace("algo.alpha=", "algo.soft_temperature=")
+                        .replace("algo.alpha:", "algo.soft_temperature:"))
+    config = yaml.safe_load((hydra / "config.yaml").read_text())
+    algo = config["algo"]
+    if algo["name"] == "fqi":
+        algo["soft_temperature"] = algo.pop("alpha")
+        algo.update(batch_size=128, replay_size=1_000_000, n_step=1, task_balanced=False, frame_slack=0.0625)
+    else:
+        algo["tau"] = algo.pop("target_update_rate")
+    (hydra / "config.yaml").write_text(yaml.safe_dump(config))
+
+
+def test_migrate_lets_recorded_runs_rerun_from_their_overrides(tmp_path):
+    """A recorded run with the keys of before the renames, migrated, is the configuration its
+    recorded overrides compose today: re-running them finds it finished. Before the migration
+    the old key is refused."""
+    import shutil
+
+    import yaml
+
+    from conftest import cli
+    from discor_platform.analysis.migrate import migrate
+
+    results = Path(__file__).resolve().parents[1] / "results"
+    record = tmp_path / "record"
+    for rel in RECORDED:
+        shutil.copytree(results / rel, record / rel)
+        _as_before_the_renames(record / rel)
+    fqi = record / RECORDED[0]
+    args = yaml.safe_load((fqi / ".hydra" / "overrides.yaml").read_text()) + ["hydra.mode=RUN", f"hydra.run.dir={fqi}"]
+    assert "algo.soft_temperature=0.1" in args
+    proc = cli(args, tmp_path, check=False)
+    assert proc.returncode == 2 and "'algo.soft_temperature' is now 'algo.alpha'" in proc.stderr
+    assert migrate(record) == 2
+    config = yaml.safe_load((fqi / ".hydra" / "config.yaml").read_text())["algo"]
+    assert config["alpha"] == 0.1 and "soft_temperature" not in config and "batch_size" not in config
+    sac = yaml.safe_load((record / RECORDED[1] / ".hydra" / "config.yaml").read_text())["algo"]
+    assert sac["target_update_rate"] == 0.005 and "tau" not in sac
+    for rel in RECORDED:
+        run = record / rel
+        args = yaml.safe_load((run / ".hydra" / "overrides.yaml").read_text())
+        out = cli(args + ["hydra.mode=RUN", f"hydra.run.dir={run}"], tmp_path).stdout
+        assert "already finished, nothing to do" in out, rel
+    assert migrate(record) == 0  # a second migration changes nothing

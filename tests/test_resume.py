@@ -168,3 +168,23 @@ def test_a_damaged_log_line_is_dropped_on_resume_and_the_run_ends_identical(refe
     assert len(warnings) == 2 and all("line" in w for w in warnings), proc.stderr
     assert (run_dir / "eval.csv").read_text() == (reference / "eval.csv").read_text()
     assert _train_rows(run_dir) == _train_rows(reference)
+
+
+def test_an_exact_fqi_run_saved_with_its_old_keys_still_resumes(tmp_path):
+    """Exact FQI's entropy weight was ``soft_temperature`` and its schema carried the replay
+    keys it never used (batch_size, ...): such a run is the same configuration today."""
+    import yaml
+
+    args = ["env=cliffwalk", "algo=fqi", "trainer=exact", "trainer.total_steps=3", "algo.hidden_sizes=[16]",
+            "algo.alpha=0.1", "threads=1", "seed=0", "hydra.run.dir=run"]
+    cli(args, tmp_path)
+    config = tmp_path / "run" / ".hydra" / "config.yaml"
+    saved = yaml.safe_load(config.read_text())
+    saved["algo"]["soft_temperature"] = saved["algo"].pop("alpha")
+    saved["algo"].update(batch_size=128, replay_size=1_000_000, n_step=1, task_balanced=False, frame_slack=0.0625)
+    config.write_text(yaml.safe_dump(saved))
+    assert "already finished, nothing to do" in cli(args, tmp_path).stdout
+    saved["algo"]["soft_temperature"] = 0.01  # the old name with another value: another configuration
+    config.write_text(yaml.safe_dump(saved))
+    proc = cli(args, tmp_path, check=False)
+    assert proc.returncode == 2 and "(algo.alpha: 0.01 -> 0.1)" in proc.stderr

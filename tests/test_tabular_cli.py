@@ -90,7 +90,7 @@ def test_tabular_presets_cover_the_paper_comparison():
     exact, sampled = _preset("tabular_exact"), _preset("tabular_sampled")
     for params in (exact, sampled):
         assert len(params["env"]) == 8 and len(params["seed"]) >= 4
-        assert params["algo.soft_temperature"] == ["0.01", "0.1"]
+        assert params["algo.alpha"] == ["0.01", "0.1"]
         assert len(params["algo/weighting"]) == 6
     assert set(exact["algo/weighting"]) == {"onpolicy", "replay", "uniform", "per", "discor", "discor_oracle"}
     motivation = _preset("tabular_motivation")
@@ -99,10 +99,10 @@ def test_tabular_presets_cover_the_paper_comparison():
 
 
 PRESET_RUNS = {
-    "tabular_exact": ["env=sparsegraph", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=2",
+    "tabular_exact": ["env=sparsegraph", "seed=0", "algo.alpha=0.1", "trainer.total_steps=2",
                       "algo.max_project_steps=20"],
     "tabular_motivation": ["seed=1", "trainer.total_steps=2", "algo.max_project_steps=20"],
-    "tabular_sampled": ["env=cliffwalk", "seed=0", "algo.soft_temperature=0.1", "trainer.total_steps=64",
+    "tabular_sampled": ["env=cliffwalk", "seed=0", "algo.alpha=0.1", "trainer.total_steps=64",
                         "trainer.updates_per_step=0.5"],
 }
 

@@ -13,8 +13,6 @@ trainer:
   progress_bar: false
 algo:
   hidden_sizes: [32, 32]
-  batch_size: 8
-  replay_size: 2000
 env:
   max_episode_steps: 50
 threads: 1

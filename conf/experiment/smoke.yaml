@@ -9,5 +9,4 @@ trainer:
   checkpoint_every: 150
   log_every: 100
 algo:
-  batch_size: 32
   hidden_sizes: [32, 32]

@@ -12,7 +12,7 @@ defaults:
 experiment: tabular_discor_variants
 threads: 1
 algo:
-  soft_temperature: 0.01
+  alpha: 0.01
 trainer:
   progress_bar: false
 

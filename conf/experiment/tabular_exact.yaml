@@ -23,5 +23,5 @@ hydra:
     params:
       env: grid16randomobs,grid16onehot,grid16smoothobs,grid16smoothsparse,grid16randomsparse,cliffwalk,sparsegraph,mountaincar
       algo/weighting: onpolicy,replay,uniform,per,discor,discor_oracle
-      algo.soft_temperature: 0.01,0.1
+      algo.alpha: 0.01,0.1
       seed: 0,1,2,3

@@ -14,6 +14,7 @@ defaults:
 experiment: tabular_sampled
 threads: 1
 algo:
+  batch_size: 128
   target_update_period: 200
   # DisCor's next action from the target network's Boltzmann policy pi_k: Algorithm 1 (the
   # tabular/generic version) and the sampled oracle's Q_k are both the target network.
@@ -27,5 +28,5 @@ hydra:
     params:
       env: grid16randomobs,grid16onehot,grid16smoothobs,grid16smoothsparse,grid16randomsparse,cliffwalk,sparsegraph,mountaincar
       algo/weighting: onpolicy,uniform,uniform_sa,per,discor,discor_oracle
-      algo.soft_temperature: 0.01,0.1
+      algo.alpha: 0.01,0.1
       seed: 0,1,2,3

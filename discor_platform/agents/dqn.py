@@ -53,7 +53,7 @@ class DQN(fused.Fusable):
         self.cfg, self.device, self.spec = cfg, device, spec
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
         self.gamma, self.q_lr = float(cfg.gamma), float(cfg.lr)
-        self.temperature = float(cfg.soft_temperature)
+        self.temperature = float(cfg.alpha)
         # Read every env step or update: plain numbers, not OmegaConf reads (benchmarks/README.md).
         self.eps_start, self.eps_end = float(cfg.eps_start), float(cfg.eps_end)
         self.eps_decay_steps = int(cfg.eps_decay_steps)
@@ -127,7 +127,7 @@ class DQN(fused.Fusable):
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
         """pi(.|s') for DisCor's next-state error, [..., B, A]: the policy of the online Q
         (error_next_action=online) or of the target Qbar (target); greedy, or Boltzmann at
-        soft_temperature (config/schema.py cites both readings of the paper)."""
+        alpha (config/schema.py cites both readings of the paper)."""
         with self.compute():
             q = (self.q if self.error_policy_online else self.q_target)(next_obs)
         if self.error_policy_online and self.double:

@@ -37,7 +37,7 @@ class FQI:
 
     def __init__(self, cfg, spec, device: torch.device, mdp):
         self.cfg, self.mdp, self.device = cfg, mdp, device
-        self.gamma, self.temperature, self.q_lr = float(cfg.gamma), float(cfg.soft_temperature), float(cfg.lr)
+        self.gamma, self.temperature, self.q_lr = float(cfg.gamma), float(cfg.alpha), float(cfg.lr)
         S, A = mdp.n_states, mdp.n_actions
         if cfg.network == "tabular":  # a linear layer on a one-hot of the state: no generalisation
             self.inputs = torch.eye(S, device=device)

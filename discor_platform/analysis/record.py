@@ -7,6 +7,7 @@ the working directory the runs were started from.
 
     python -m discor_platform.analysis.record results/runs/tabular_exact results/tabular_exact/runs
     python -m discor_platform.analysis.record --compact results/tabular_exact/runs   # an older record (.gz), in place
+    python -m discor_platform.analysis.record --migrate results/tabular_exact/runs   # keys renamed since, in place
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from typing import List, Optional
 import pandas as pd
 
 from discor_platform.analysis.collect import find_run_dirs
+from discor_platform.analysis.migrate import migrate
 
 SMALL_FILES = ("run.json", "eval.csv", "train.csv", ".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml")
 
@@ -100,10 +102,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--root", type=Path, default=Path.cwd(), help="the runs' working directory (default: here)")
     p.add_argument("--compact", action="store_true",
                    help="rewrite the logs of the record at SOURCE in place, as a new record writes them")
+    p.add_argument("--migrate", action="store_true",
+                   help="rename, in the .hydra files of the record at SOURCE, the config keys renamed since")
     a = p.parse_args(argv)
     if not a.source.is_dir():
         print(f"discor_platform.analysis.record: error: no such folder: {a.source}", file=sys.stderr)
         return 2
+    if a.migrate:
+        print(f"discor_platform.analysis.record: {migrate(a.source)} runs migrated in {a.source}")
+        return 0
     if a.compact:
         print(f"discor_platform.analysis.record: {compact(a.source)} logs compacted in {a.source}")
         return 0

@@ -26,8 +26,8 @@ _MAX_COMPOSITIONS = 64
 
 def user_groups() -> List[str]:
     groups = GlobalHydra.instance().hydra.list_all_config_groups()
-    # protocol/: settings an env applies itself (the tabular suite's), not a user choice.
-    return [g for g in groups if not g.startswith("hydra") and g != "protocol"]
+    # protocol/: settings the tree applies itself (the tabular suite's, smoke's replay), not a user choice.
+    return [g for g in groups if not g.startswith("hydra") and g.split("/")[0] != "protocol"]
 
 
 def group_options(group: str, search: Iterable[str] = ()) -> List[str]:

@@ -6,9 +6,9 @@ registered in Hydra's ConfigStore by :func:`register`. Every knob is documented 
 
 The paper's symbols: gamma is ``algo.gamma``; DisCor's temperature tau is ``algo.weighting.tau_init``
 (with ``tau_rate``, ``fixed_tau``) and nothing else is called tau (SAC's Polyak rate is
-``target_update_rate``); the entropy weight alpha is SAC's ``init_alpha`` / ``learn_alpha`` and, in
-DQN's soft targets and tabular FQI, ``soft_temperature`` (the same alpha; its old name is kept while
-the recorded tabular runs use it).
+``target_update_rate``); the entropy weight alpha is SAC's ``init_alpha`` / ``learn_alpha`` and, fixed, DQN's and tabular
+FQI's ``alpha`` (formerly ``soft_temperature``); PER's priority exponent alpha (Schaul et al.) is
+``algo.weighting.alpha``, inside PER's own node.
 """
 from __future__ import annotations
 
@@ -37,9 +37,20 @@ class AlgoConfig:
     renamed: ClassVar[Dict[str, str]] = {}        # a key's old name -> its name now (refused, naming it)
     mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
     gamma: float = 0.99
-    batch_size: int = 256
     # Hidden layer widths shared by the actor and the critics.
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
+    weighting: Any = MISSING
+
+    @classmethod
+    def check(cls, a) -> None:
+        """Ranges of its own keys, beyond those every algorithm shares (config/validate.py):
+        ConfigError in one line."""
+
+
+@dataclass
+class OnlineAlgoConfig(AlgoConfig):
+    """An agent trained from a replay of collected transitions (SAC, DQN)."""
+    batch_size: int = 256
     replay_size: int = 1_000_000
     # n-step returns: targets sum n discounted rewards and bootstrap with gamma^n.
     n_step: int = 1
@@ -50,16 +61,18 @@ class AlgoConfig:
     # Image observations (Atari): frame slots beyond one per transition, as a fraction of
     # the capacity, for each episode's first frames (stacks are assembled at sampling time).
     frame_slack: float = 0.0625
-    weighting: Any = MISSING
 
     @classmethod
     def check(cls, a) -> None:
-        """Ranges of its own keys, beyond those every algorithm shares (config/validate.py):
-        ConfigError in one line."""
+        require(a.n_step >= 1, f"algo.n_step must be >= 1, got {a.n_step}")
+        require(a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}")
+        require(a.replay_size >= a.batch_size,
+                f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
+        require(a.frame_slack >= 0, f"algo.frame_slack must be >= 0, got {a.frame_slack}")
 
 
 @dataclass
-class SACConfig(AlgoConfig):
+class SACConfig(OnlineAlgoConfig):
     name: str = "sac"
     action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
     fusable: ClassVar[bool] = True
@@ -82,12 +95,13 @@ class SACConfig(AlgoConfig):
 
 
 @dataclass
-class DQNConfig(AlgoConfig):
+class DQNConfig(OnlineAlgoConfig):
     """DQN with the Dopamine Nature-DQN defaults (an MLP for vector observations)."""
     name: str = "dqn"
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.dqn.DQN"
+    renamed: ClassVar[Dict[str, str]] = {"soft_temperature": "alpha"}  # old key -> its name now
     batch_size: int = 32
     hidden_sizes: List[int] = field(default_factory=lambda: [512])
     # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
@@ -107,21 +121,23 @@ class DQNConfig(AlgoConfig):
     eps_end: float = 0.01
     eps_decay_steps: int = 250_000  # env steps after the warm-up
     eval_eps: float = 0.001
-    # > 0: soft (entropy-regularised) targets and a Boltzmann policy at this temperature.
-    soft_temperature: float = 0.0
+    # Entropy weight alpha > 0: soft (entropy-regularised) targets and a Boltzmann policy
+    # at this temperature; 0: greedy targets and an epsilon-greedy policy.
+    alpha: float = 0.0
     # DisCor's next action a' in E_{a'~pi(.|s')} Delta_bar(s', a'), for its weights and its
     # error target. The paper says two things: Algorithm 1 (generic ADP) writes
     # argmax_a Q_{k-1}(s', a), the previous iterate, i.e. the target network (target);
     # Algorithm 3 (deep RL) writes E_{a~pi(.|s')}, and App. H.1: "in a discrete action
     # domain, the policy is just given by a greedy maximization of the online Q-network"
-    # (online). Greedy, or Boltzmann at soft_temperature > 0, then summed over actions exactly.
+    # (online). Greedy, or Boltzmann at alpha > 0, then summed over actions exactly.
     error_next_action: ErrorNextAction = ErrorNextAction.online
 
     @classmethod
     def check(cls, a) -> None:
+        super().check(a)
         for key in ("eps_start", "eps_end", "eval_eps"):
             require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
-        require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+        require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
 
 
 @dataclass
@@ -132,15 +148,15 @@ class FQIConfig(AlgoConfig):
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
     mixed_precision: ClassVar[bool] = False       # computes in fp32
+    renamed: ClassVar[Dict[str, str]] = {"soft_temperature": "alpha"}  # old key -> its name now
     gamma: float = 0.95
-    batch_size: int = 1           # unused: every (s, a) is in each fit
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
     network: FQINetwork = FQINetwork.mlp  # mlp on the features | tabular (a linear layer on a one-hot of s)
     lr: float = 5e-3              # kept across iterations, as is the optimiser's state
     optimizer: FQIOptimizer = FQIOptimizer.adam  # adam | rmsprop (torch defaults besides lr)
     huber: bool = False           # Huber (delta 1) projection loss; false: squared error (Fu et al.)
     # Entropy weight alpha of the soft backup and of the Boltzmann policy (Q* uses the same).
-    soft_temperature: float = 0.01
+    alpha: float = 0.01
     max_project_steps: int = 300
     min_project_steps: int = 10
     atol: float = 1e-8
@@ -152,8 +168,7 @@ class FQIConfig(AlgoConfig):
 
     @classmethod
     def check(cls, a) -> None:
-        require(a.n_step == 1, f"algo=fqi backs up exactly one step; algo.n_step must be 1, got {a.n_step}")
-        require(a.soft_temperature >= 0, f"algo.soft_temperature must be >= 0, got {a.soft_temperature}")
+        require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
         require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
         require(0 <= a.min_project_steps, f"algo.min_project_steps must be >= 0, got {a.min_project_steps}")
         require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")

@@ -40,13 +40,9 @@ def check_ranges(cfg: DictConfig) -> None:
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
     for key in ("warmup_steps", "updates_per_step"):
         _require(t[key] >= 0, f"trainer.{key} must be >= 0, got {t[key]}")
-    _require(a.n_step >= 1, f"algo.n_step must be >= 1, got {a.n_step}")
-    _require(a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}")
     _require(len(a.hidden_sizes) >= 1 and all(h >= 1 for h in a.hidden_sizes),
              f"algo.hidden_sizes must be a non-empty list of positive widths, got {list(a.hidden_sizes)}")
     _require(0.0 <= a.gamma < 1.0, f"algo.gamma must be in [0, 1), got {a.gamma}")
-    _require(a.replay_size >= a.batch_size,
-             f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
     if "target_update_rate" in a:
         _require(0.0 < a.target_update_rate <= 1.0, f"algo.target_update_rate must be in (0, 1], got {a.target_update_rate}")
     for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
@@ -55,7 +51,6 @@ def check_ranges(cfg: DictConfig) -> None:
     caps.check(a)
     _schema(a.weighting).check(a.weighting, t.source)  # each class checks its own keys (config/*schema.py)
     _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
-    _require(a.frame_slack >= 0, f"algo.frame_slack must be >= 0, got {a.frame_slack}")
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
     _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
              f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")

@@ -29,7 +29,7 @@ algo:
   actor_lr: 0.0003
   critic_lr: 0.0003
   alpha_lr: 0.0003
-  tau: 0.005
+  target_update_rate: 0.005
   init_alpha: 1.0
   learn_alpha: true
   target_entropy: null

@@ -10,21 +10,16 @@ experiment: tabular_motivation
 algo:
   name: fqi
   gamma: 0.95
-  batch_size: 128
   hidden_sizes:
   - 256
   - 256
-  replay_size: 1000000
-  n_step: 1
-  task_balanced: false
-  frame_slack: 0.0625
   weighting:
     name: uniform
   network: tabular
   lr: 0.005
   optimizer: adam
   huber: false
-  soft_temperature: 0.01
+  alpha: 0.01
   max_project_steps: 300
   min_project_steps: 10
   atol: 1.0e-08
