@@ -1,7 +1,9 @@
 """Where the SAC learning step's time goes, fp32 against bf16 (issue 19's leads): median ms per
-update over 5 x 50 updates, then torch.profiler's calls and self time per update (20 updates) for
-the casts (copy_, _to_copy), the matmul kernels (bmm, baddbmm, addmm, mm) and Adam, and the top
-self-time operators in bf16. HalfCheetah sizes, as benchmarks/update_speed.py builds them.
+update over 7 interleaved rounds of 50 updates, then torch.profiler's calls and self time per
+update (20 updates) for the casts (copy_, _to_copy), the matmul kernels (bmm, baddbmm, addmm, mm)
+and Adam, and the top self-time operators in bf16. ``bf16-percast`` is bf16 as autocast alone does
+it (every weight cast in every region; agents/precision.py's cached copy switched off), the
+baseline of that lever. HalfCheetah sizes, as benchmarks/update_speed.py builds them.
 
     python benchmarks/step_profile.py [threads, default 1]
 """
@@ -18,37 +20,78 @@ from torch.profiler import ProfilerActivity, profile
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import update_speed as U  # noqa: E402
 
+from discor_platform.agents import networks, precision  # noqa: E402
 from discor_platform.config.schema import register  # noqa: E402
 
 KEYS = ("aten::copy_", "aten::_to_copy", "aten::bmm", "aten::baddbmm", "aten::addmm", "aten::mm",
         "Optimizer.step#Adam.step", "aten::_fused_adam_")
 
 
+def _build(prec: str):
+    networks.half_weights = (lambda m: None) if prec == "bf16-percast" else precision.half_weights
+    step, _ = U.build("sac", prec.split("-")[0], False, 1)
+    mode = networks.half_weights
+
+    def run():
+        networks.half_weights = mode  # each variant's own forward, round after round
+        step()
+    return run
+
+
 def main() -> None:
     torch.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 1)
     register()
-    out = {}
-    for prec in ("fp32", "bf16"):
-        step, _ = U.build("sac", prec, False, 1)
+    steps = {prec: _build(prec) for prec in ("fp32", "bf16-percast", "bf16")}
+    for run in steps.values():
         for _ in range(30):
-            step()
-        times = []
-        for _ in range(5):
+            run()
+    times = {prec: [] for prec in steps}
+    for _ in range(7):
+        for prec, run in steps.items():
             t = time.perf_counter()
             for _ in range(50):
-                step()
-            times.append((time.perf_counter() - t) / 50 * 1e3)
+                run()
+            times[prec].append((time.perf_counter() - t) / 50 * 1e3)
+    out = {}
+    for prec, run in steps.items():
         with profile(activities=[ProfilerActivity.CPU]) as p:
             for _ in range(20):
-                step()
+                run()
         out[prec] = {e.key: (e.count / 20, e.self_cpu_time_total / 20 / 1e3) for e in p.key_averages()}
-        print(f"{prec}: {statistics.median(times):.2f} ms/update (repeats {', '.join(f'{t:.2f}' for t in times)})")
+        print(f"{prec}: {statistics.median(times[prec]):.2f} ms/update "
+              f"(rounds {', '.join(f'{t:.2f}' for t in times[prec])})")
     for key in KEYS:
         print(f"{key}: " + ", ".join(f"{prec} {c:.0f} calls {t:.3f} ms" for prec, (c, t) in
                                     ((p, out[p].get(key, (0, 0))) for p in out)))
     print("top self time, bf16 (fp32 beside):")
     for key, (c, t) in sorted(out["bf16"].items(), key=lambda kv: -kv[1][1])[:8]:
-        print(f"  {key}: {c:.0f} calls, {t:.3f} ms/update (fp32 {out['fp32'].get(key, (0, 0))[1]:.3f})")
+        print(f"  {key}: {c:.0f} calls, {t:.3f} ms/update (bf16-percast {out['bf16-percast'].get(key, (0, 0))[1]:.3f}, "
+              f"fp32 {out['fp32'].get(key, (0, 0))[1]:.3f})")
+    _adam_overhead()
+
+
+def _adam_overhead() -> None:
+    """One Adam step on a critic-sized flat buffer: torch's Optimizer.step() against the direct
+    fused-kernel call FlatOptimizer makes (agents/flat.py), medians of 7 x 200 steps."""
+    from discor_platform.agents.flat import FlatOptimizer
+    from discor_platform.agents.networks import StateActionEnsemble
+
+    opts = {}
+    for name in ("wrapped", "direct"):
+        opt = FlatOptimizer(StateActionEnsemble(2, 17, 6, [256, 256]), lr=3e-4)
+        opt.flat.grad.normal_()
+        opt.step()
+        opt._direct = name == "direct"
+        opts[name] = opt
+    times = {name: [] for name in opts}
+    for _ in range(7):
+        for name, opt in opts.items():
+            t = time.perf_counter()
+            for _ in range(200):
+                opt.step()
+            times[name].append((time.perf_counter() - t) / 200 * 1e6)
+    print("Adam step, critic flat buffer (144k): " +
+          ", ".join(f"{n} {statistics.median(t):.1f} us" for n, t in times.items()))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Tabular exact mode: (1) the exact operators, sparse (as shipped) against a dense einsum
 baseline in the same process, medians of repeats; (2) the projection (FQI's full-batch Adam
-steps) of a whole run with subnormals flushed to zero (as shipped) against IEEE arithmetic,
-from the same initial network, interleaved, and each against its fp32 matmul floor (the step's matmul
+steps) of a whole run with subnormals flushed to zero (as shipped) against IEEE arithmetic, and
+the direct fused-kernel Adam step (as shipped) against torch's Adam.step(), from the same initial network, interleaved, and each against its fp32 matmul floor (the step's matmul
 FLOPs at the measured rate of its largest product); with ``--floor-of RUNS``, the same floor
 for a whole finished sweep (its runs' Adam steps from train.csv, 2 cores); (3) the wall time of one exact-mode run
 per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep runs
@@ -128,21 +128,24 @@ def projection(names, repeats: int, iterations: int) -> None:
                            cfg.precision, cfg.compile)
         w = torch.full((mdp.n_states * mdp.n_actions,), 1.0 / (mdp.n_states * mdp.n_actions))
         state = copy.deepcopy(agent.state_dict())
-        per_step = {False: [], True: []}
+        # IEEE, flushed with torch's Adam.step() around the fused kernel, flushed with the direct
+        # kernel call (as shipped: agents/flat.py)
+        variants = {"ieee": (False, True), "wrapped": (True, False), "flushed": (True, True)}
+        per_step = {v: [] for v in variants}
         for _ in range(repeats):
-            for ftz in (False, True):
+            for v, (ftz, direct) in variants.items():
                 agent.load_state_dict(copy.deepcopy(state))
-                agent.flush_subnormals = ftz
+                agent.flush_subnormals, agent.opt._direct = ftz, direct
                 t0, steps = time.perf_counter(), 0
                 for _ in range(iterations):
                     steps += int(agent.fit(agent.targets(), w)[0]["fit_steps"])
-                per_step[ftz].append((time.perf_counter() - t0) / steps)
+                per_step[v].append((time.perf_counter() - t0) / steps)
         rate = _matmul_rate(mdp.n_states, cfg.algo.hidden_sizes[0], repeats)
         floor = _step_flops(mdp, list(cfg.algo.hidden_sizes)) / rate
-        ieee, flushed = statistics.median(per_step[False]), statistics.median(per_step[True])
-        print(f"  {name:20s} S={mdp.n_states:5d}  IEEE {ieee * 1e3:6.3f} ms/step, flushed {flushed * 1e3:6.3f} ms/step "
-              f"({ieee / flushed:4.2f}x); matmul floor {floor * 1e3:6.3f} ms: flushed is {flushed / floor:4.1f}x it",
-              flush=True)
+        ieee, wrapped, flushed = (statistics.median(per_step[v]) for v in variants)
+        print(f"  {name:20s} S={mdp.n_states:5d}  IEEE {ieee * 1e3:6.3f} ms/step, flushed {wrapped * 1e3:6.3f} "
+              f"({ieee / wrapped:4.2f}x), + direct Adam {flushed * 1e3:6.3f} ({wrapped / flushed:4.2f}x); "
+              f"matmul floor {floor * 1e3:6.3f} ms: shipped is {flushed / floor:4.1f}x it", flush=True)
         probe.close()
 
 

@@ -28,6 +28,12 @@ def flatten_(module: nn.Module) -> nn.Module:
         offset += n
     flat.grad = grad
     module.__dict__[_KEY] = flat
+    module.__dict__["_flat_params"] = params
+    module.__dict__.pop("_bf16_copy", None)  # precision.py's copy of a previous buffer
+    for sub in module.modules():  # where each layer stack's span lies (precision.half_weights)
+        own = list(sub.parameters())
+        if own:
+            sub.__dict__["_flat_span"] = (module, own, [p.numel() for p in own])
     return module
 
 
@@ -65,12 +71,34 @@ class FlatOptimizer:
         if optimizer is torch.optim.Adam and self.flat.device.type in ("cpu", "cuda"):
             kwargs["fused"] = True
         self.opt = optimizer([self.flat], **kwargs)
+        g = self.opt.param_groups[0]
+        self._direct = kwargs.get("fused", False) and not (
+            g["amsgrad"] or g["differentiable"] or g["capturable"] or g.get("decoupled_weight_decay", False)
+            or isinstance(g["lr"], torch.Tensor))
 
     def zero_grad(self) -> None:
         self.flat.grad.zero_()
 
     def step(self) -> None:
-        self.opt.step()
+        if self._direct and self.opt.state:
+            self._fused_adam_step()
+        else:
+            self.opt.step()  # (the first step also creates the moments, as torch does)
+        # The fused kernel writes in place without bumping the version counter, which
+        # autograd's checks and precision.py's bf16 copy read to see a changed buffer.
+        torch.autograd.graph.increment_version(self.flat)
+
+    @torch.no_grad()
+    def _fused_adam_step(self) -> None:
+        """torch.optim.Adam(fused=True).step() on the one flat tensor without its Python wrapper
+        (grouping by device and dtype, hooks, checks: ~50 us a step here, the kernel's own time
+        on a small network): the same two calls with the same arguments."""
+        g, s = self.opt.param_groups[0], self.opt.state[self.flat]
+        torch._foreach_add_([s["step"]], 1)
+        torch._fused_adam_([self.flat], [self.flat.grad], [s["exp_avg"]], [s["exp_avg_sq"]], [], [s["step"]],
+                           amsgrad=False, lr=g["lr"], beta1=g["betas"][0], beta2=g["betas"][1],
+                           weight_decay=g["weight_decay"], eps=g["eps"], maximize=g["maximize"],
+                           grad_scale=None, found_inf=None)
 
     def state_dict(self) -> dict:
         return self.opt.state_dict()

@@ -21,6 +21,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from discor_platform.agents.flat import FlatOptimizer
 from discor_platform.agents.networks import mlp
 from discor_platform.tabular.mdp import backup
 
@@ -45,10 +46,12 @@ class FQI:
         else:  # the network sees the precomputed observations of all states
             self.inputs = torch.as_tensor(mdp.features, device=device)
             self.q = mlp(mdp.features.shape[1], list(cfg.hidden_sizes), A).to(device)
-        if cfg.optimizer == "adam":  # fused: ~25% faster full-batch steps on CPU, same maths
-            self.opt = torch.optim.Adam(self.q.parameters(), lr=cfg.lr, fused=True)
+        # One flat buffer (agents/flat.py): Adam is one fused kernel called without torch's
+        # Python wrapper around it, the same element-wise maths as over the separate tensors.
+        if cfg.optimizer == "adam":
+            self.opt = FlatOptimizer(self.q, lr=cfg.lr)
         else:
-            self.opt = torch.optim.RMSprop(self.q.parameters(), lr=cfg.lr, foreach=True)
+            self.opt = FlatOptimizer(self.q, optimizer=torch.optim.RMSprop, lr=cfg.lr, foreach=True)
         self.rtol_latched = False  # Fu et al.'s RtolStop never resets (legacy_rtol_latch)
         self.table = self._fit_table()  # Q_0: the freshly initialised network, not zero
 
@@ -112,7 +115,7 @@ class FQI:
                 w = refit(pred.detach(), y)
             err = F.smooth_l1_loss(pred, y, reduction="none", beta=1.0) if self.cfg.huber else (pred - y) ** 2
             loss = (w * err).mean()
-            self.opt.zero_grad(set_to_none=True)
+            self.opt.zero_grad()
             loss.backward()
             self.opt.step()
             steps += 1
