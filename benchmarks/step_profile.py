@@ -1,9 +1,11 @@
 """Where the SAC learning step's time goes, fp32 against bf16 (issue 19's leads): median ms per
 update over 7 interleaved rounds of 50 updates, then torch.profiler's calls and self time per
 update (20 updates) for the casts (copy_, _to_copy), the matmul kernels (bmm, baddbmm, addmm, mm)
-and Adam, and the top self-time operators in bf16. ``bf16-percast`` is bf16 as autocast alone does
-it (every weight cast in every region; agents/precision.py's cached copy switched off), the
-baseline of that lever. HalfCheetah sizes, as benchmarks/update_speed.py builds them.
+and Adam, and the top self-time operators in bf16; then one Adam step on a critic-sized flat
+buffer through torch's Optimizer.step() and through FlatOptimizer's direct kernel call.
+HalfCheetah sizes, as benchmarks/update_speed.py builds them. (Issue 19's lever 1, a cached bf16
+copy of each flat buffer, was measured against autocast's per-layer casts with this script at
+commit 8763c84, its ``bf16-percast`` variant; it did not pay and was taken out.)
 
     python benchmarks/step_profile.py [threads, default 1]
 """
@@ -20,7 +22,6 @@ from torch.profiler import ProfilerActivity, profile
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import update_speed as U  # noqa: E402
 
-from discor_platform.agents import networks, precision  # noqa: E402
 from discor_platform.config.schema import register  # noqa: E402
 
 KEYS = ("aten::copy_", "aten::_to_copy", "aten::bmm", "aten::baddbmm", "aten::addmm", "aten::mm",
@@ -28,20 +29,14 @@ KEYS = ("aten::copy_", "aten::_to_copy", "aten::bmm", "aten::baddbmm", "aten::ad
 
 
 def _build(prec: str):
-    networks.half_weights = (lambda m: None) if prec == "bf16-percast" else precision.half_weights
-    step, _ = U.build("sac", prec.split("-")[0], False, 1)
-    mode = networks.half_weights
-
-    def run():
-        networks.half_weights = mode  # each variant's own forward, round after round
-        step()
-    return run
+    step, _ = U.build("sac", prec, False, 1)
+    return step
 
 
 def main() -> None:
     torch.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 1)
     register()
-    steps = {prec: _build(prec) for prec in ("fp32", "bf16-percast", "bf16")}
+    steps = {prec: _build(prec) for prec in ("fp32", "bf16")}
     for run in steps.values():
         for _ in range(30):
             run()
@@ -65,8 +60,7 @@ def main() -> None:
                                     ((p, out[p].get(key, (0, 0))) for p in out)))
     print("top self time, bf16 (fp32 beside):")
     for key, (c, t) in sorted(out["bf16"].items(), key=lambda kv: -kv[1][1])[:8]:
-        print(f"  {key}: {c:.0f} calls, {t:.3f} ms/update (bf16-percast {out['bf16-percast'].get(key, (0, 0))[1]:.3f}, "
-              f"fp32 {out['fp32'].get(key, (0, 0))[1]:.3f})")
+        print(f"  {key}: {c:.0f} calls, {t:.3f} ms/update (fp32 {out['fp32'].get(key, (0, 0))[1]:.3f})")
     _adam_overhead()
 
 

@@ -28,12 +28,6 @@ def flatten_(module: nn.Module) -> nn.Module:
         offset += n
     flat.grad = grad
     module.__dict__[_KEY] = flat
-    module.__dict__["_flat_params"] = params
-    module.__dict__.pop("_bf16_copy", None)  # precision.py's copy of a previous buffer
-    for sub in module.modules():  # where each layer stack's span lies (precision.half_weights)
-        own = list(sub.parameters())
-        if own:
-            sub.__dict__["_flat_span"] = (module, own, [p.numel() for p in own])
     return module
 
 
@@ -84,8 +78,8 @@ class FlatOptimizer:
             self._fused_adam_step()
         else:
             self.opt.step()  # (the first step also creates the moments, as torch does)
-        # The fused kernel writes in place without bumping the version counter, which
-        # autograd's checks and precision.py's bf16 copy read to see a changed buffer.
+        # The fused kernel writes in place without bumping the buffer's version counter, by
+        # which autograd tells a tensor saved for backward was changed since.
         torch.autograd.graph.increment_version(self.flat)
 
     @torch.no_grad()

@@ -6,10 +6,7 @@ import math
 from typing import Sequence
 
 import torch
-import torch.nn.functional as F
 from torch import nn
-
-from discor_platform.agents.precision import half_weights
 
 
 def full_precision(layer: nn.Module, x: torch.Tensor) -> torch.Tensor:
@@ -24,13 +21,8 @@ class MLP(nn.Sequential):
     """Linear-ReLU layers, the last one in full precision (same parameters as nn.Sequential)."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        half = half_weights(self)  # bf16: the flat buffer's cached copy, not a cast per layer
-        if half is None:
-            for layer in list(self)[:-1]:
-                x = layer(x)
-        else:
-            for i in range(0, len(self) - 1, 2):  # Linear, ReLU pairs: weight, bias at 2j, 2j + 1
-                x = torch.relu(F.linear(x, half[i], half[i + 1]))
+        for layer in list(self)[:-1]:
+            x = layer(x)
         return full_precision(self[-1], x)
 
 
@@ -70,13 +62,8 @@ class EnsembleMLP(nn.Module):
         """x: [B, in] (shared by every member) or [n, B, in]."""
         if x.dim() == 2:
             x = x.unsqueeze(0).expand(self.n, -1, -1)
-        half = half_weights(self)  # bf16: the flat buffer's cached copy, not a cast per layer
-        if half is None:
-            for layer in self.layers[:-1]:
-                x = torch.relu(layer(x))
-        else:
-            for j in range(len(self.layers) - 1):
-                x = torch.relu(torch.baddbmm(half[2 * j + 1], x, half[2 * j].transpose(1, 2)))
+        for layer in self.layers[:-1]:
+            x = torch.relu(layer(x))
         return full_precision(self.layers[-1], x)
 
 
