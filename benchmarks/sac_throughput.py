@@ -35,7 +35,8 @@ def ours(steps: int, extra=()) -> dict:
             rows = [r for r in csv.DictReader(f) if int(r["step"]) > WARMUP + steps // 4]
         # windows after the first post-warm-up one (which includes the warm-up's tail)
         return {"updates_per_s": statistics.median(float(r["updates_per_s"]) for r in rows),
-                "env_steps_per_s": statistics.median(float(r["env_steps_per_s"]) for r in rows)}
+                "env_steps_per_s": statistics.median(float(r["env_steps_per_s"]) for r in rows),
+                "torch_threads": statistics.median(int(r["torch_threads"]) for r in rows)}
 
 
 def sb3(steps: int) -> dict:
