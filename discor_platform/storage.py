@@ -43,3 +43,10 @@ def remove_quietly(path: Path) -> None:
             Path(path).unlink(missing_ok=True)
     except OSError:
         pass
+
+
+def replace_atomically(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary beside it: a killed write leaves the old file whole."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)

@@ -78,9 +78,6 @@ class FlatOptimizer:
             self._fused_adam_step()
         else:
             self.opt.step()  # (the first step also creates the moments, as torch does)
-        # The fused kernel writes in place without bumping the buffer's version counter, by
-        # which autograd tells a tensor saved for backward was changed since.
-        torch.autograd.graph.increment_version(self.flat)
 
     @torch.no_grad()
     def _fused_adam_step(self) -> None:

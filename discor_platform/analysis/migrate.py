@@ -14,12 +14,7 @@ from omegaconf import OmegaConf
 from discor_platform.analysis.collect import find_run_dirs
 from discor_platform.config.schema import ALGO_SCHEMAS
 from discor_platform.rundir import REMOVED_LATER
-
-
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)  # atomic: a killed migration leaves each file whole
+from discor_platform.storage import replace_atomically
 
 
 def _config(text: str, schema) -> str:
@@ -58,7 +53,7 @@ def migrate(dest: Path) -> int:
                 old = path.read_text()
                 new = rewrite(old, schema)
                 if new != old:
-                    _write(path, new)
+                    replace_atomically(path, new.encode())
                     changed = True
         n += changed
     return n

@@ -23,6 +23,7 @@ import pandas as pd
 
 from discor_platform.analysis.collect import find_run_dirs
 from discor_platform.analysis.migrate import migrate
+from discor_platform.storage import replace_atomically
 
 SMALL_FILES = ("run.json", "eval.csv", "train.csv", ".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml")
 
@@ -66,9 +67,7 @@ def compact(dest: Path) -> int:
         target = path.with_suffix(".xz")  # eval.csv.gz -> eval.csv.xz
         data = compact_csv(text)
         if not target.is_file() or target.read_bytes() != data:
-            tmp = target.with_name(target.name + ".tmp")
-            tmp.write_bytes(data)
-            tmp.replace(target)  # atomic: a killed rewrite leaves the old file whole
+            replace_atomically(target, data)
         if path != target:
             path.unlink()
         n += 1
