@@ -107,10 +107,13 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         rows.append({**r.label, "path": r.path, "status": r.status, "config_name": names[r.config_id],
                      "config": r.config, "last_step": int(last), "differs": differs[r.config_id],
                      "final": "" if value is None else f"{value:.4g}"})
-    index = dashboard.write(out, rows, figs, [{"path": os.path.relpath(s.path, out), "reason": s.reason} for s in skipped], summary_md,
-                            title or f"discor_platform results: {out.name}")
+    listed = [{"path": os.path.relpath(s.path, out), "reason": s.reason} for s in skipped]
+    partly = [{"path": os.path.relpath(r.path, out), "reason": note} for r in runs for note in r.notes]
+    index = dashboard.write(out, rows, figs, listed, summary_md, title or f"discor_platform results: {out.name}",
+                            partly_read=partly)
     if not quiet:
-        print(f"discor_platform.report: {len(runs)} runs, {len(skipped)} skipped -> {index}")
+        also = f" ({len(partly)} partly read)" if partly else ""
+        print(f"discor_platform.report: {len(runs)} runs{also}, {len(skipped)} skipped -> {index}")
     return index
 
 

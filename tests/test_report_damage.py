@@ -68,3 +68,26 @@ def test_a_training_run_writes_its_heartbeat(workdir):
     cli(TINY + ["trainer.total_steps=200"], workdir)
     (run_dir,) = run_dirs(workdir)
     assert "heartbeat" in json.loads((run_dir / "run.json").read_text())
+
+
+def test_a_damaged_train_csv_keeps_the_runs_evaluations_and_says_so(tmp_path):
+    good = make_run(tmp_path, seed=0, values=(0.0, 1.0))
+    (good / "train.csv").write_text("step,critic_loss,discor_tau1\n10,1.5,10.0\n20,1.2,9.9\n")
+    extra_field = make_run(tmp_path, seed=1, values=(0.0, 3.0))
+    (extra_field / "train.csv").write_text("step,critic_loss\n10,1.5\n20,1.2,7,8\n")
+    garbage = make_run(tmp_path, seed=2, values=(0.0, 5.0))
+    (garbage / "train.csv").write_text("step,critic_loss\n10,1.5\n20,@@@\n")
+    runs, skipped = collect([tmp_path])
+    assert not skipped and sorted(int(r.label["seed"]) for r in runs) == [0, 1, 2]
+    by_seed = {int(r.label["seed"]): r for r in runs}
+    assert by_seed[0].notes == [] and by_seed[0].train["critic_loss"].tolist() == [1.5, 1.2]
+    assert by_seed[1].train is None and "ParserError" in by_seed[1].notes[0]
+    assert by_seed[2].train is None and "train.csv line 3: critic_loss='@@@' is not a number" in by_seed[2].notes[0]
+    proc = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp_path), "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr
+    assert "3 runs (2 partly read), 0 skipped" in proc.stdout
+    summary = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert summary["n_seeds"].item() == 3 and summary["mean"].item() == 3.0  # last evaluations (1 + 3 + 5) / 3
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert page.count("train.csv unreadable") == 2 and 'id="partly-read"' in page

@@ -1,5 +1,6 @@
 """Collect run directories into tidy tables. Never crashes on a bad run: it is listed
-with the reason and skipped."""
+with the reason and skipped; a run with sound evaluations but a damaged train.csv is
+reported from its evaluations and says what it lacks (``Run.notes``: "partly read")."""
 from __future__ import annotations
 
 import hashlib
@@ -30,6 +31,7 @@ class Run:
     eval: pd.DataFrame
     train: Optional[pd.DataFrame] = None
     label: Dict[str, str] = field(default_factory=dict)
+    notes: List[str] = field(default_factory=list)  # what of the run could not be read (its train.csv)
 
 
 @dataclass
@@ -113,25 +115,43 @@ def load_run(path: Path) -> Run:
         raise ValueError(f"eval.csv lacks columns {sorted(missing)}")
     if ev.empty:
         raise ValueError("eval.csv has a header and no rows yet (killed before its first evaluation)")
-    numeric = [c for c in ev.columns if c != "task"]
-    for col in numeric:
-        values = pd.to_numeric(ev[col], errors="coerce")
-        bad = ev[col].notna() & values.isna()
-        if bad.any():
-            line = int(bad.to_numpy().nonzero()[0][0]) + 2  # + the header, 1-based
-            raise ValueError(f"eval.csv line {line}: {col}={ev[col][bad].iloc[0]!r} is not a number")
-        ev[col] = values
+    _numbers(ev, "eval.csv", [c for c in ev.columns if c != "task"])
     # A multi-task run's derived mean-over-tasks row: the aggregates recompute it.
     ev = ev[ev["task"].astype(str) != "mean"].reset_index(drop=True)
-    train_path = log_file(path, "train.csv")
-    train = pd.read_csv(train_path) if train_path.is_file() and train_path.stat().st_size else None
+    train, notes = None, []
+    try:
+        train = _read_train(log_file(path, "train.csv"))
+    except Exception as err:  # the evaluations stand on their own: report them, say what is missing
+        notes.append(f"train.csv unreadable ({type(err).__name__}: {err}): its evaluations are reported, "
+                     "its training curves and DisCor diagnostics are not")
     env = str(info.get("env") or cfg["env"]["name"])
     if env == "tree":  # each depth of the tree MDP is its own MDP: its own panel, never pooled
         env = f"tree_depth{cfg['env']['depth']}"
     label = {"experiment": str(cfg.get("experiment") or "default"), "suite": str(cfg["env"]["suite"]),
              "env": env, "algo": str(info.get("algo") or cfg["algo"]["name"]),
              "weighting": str(cfg["algo"]["weighting"]["name"]), "seed": str(cfg["seed"])}
-    return Run(path, info, ident, config_id, _status(path, info), ev, train, label)
+    return Run(path, info, ident, config_id, _status(path, info), ev, train, label, notes)
+
+
+def _numbers(frame: pd.DataFrame, name: str, columns) -> None:
+    """Columns to numbers in place; a value that is not one names its file and line."""
+    for col in columns:
+        values = pd.to_numeric(frame[col], errors="coerce")
+        bad = frame[col].notna() & values.isna()
+        if bad.any():
+            line = int(bad.to_numpy().nonzero()[0][0]) + 2  # + the header, 1-based
+            raise ValueError(f"{name} line {line}: {col}={frame[col][bad].iloc[0]!r} is not a number")
+        frame[col] = values
+
+
+def _read_train(path: Path) -> Optional[pd.DataFrame]:
+    if not path.is_file() or path.stat().st_size == 0:
+        return None
+    train = pd.read_csv(path, on_bad_lines="error")
+    if "step" not in train.columns:
+        raise ValueError("no step column")
+    _numbers(train, "train.csv", train.columns)
+    return train
 
 
 def collect(paths: Iterable[Path]):

@@ -52,7 +52,8 @@ def _options(name: str, values) -> str:
     return f'<label>{_e(name)} <select id="f-{_e(name)}"><option value="*">all</option>{opts}</select></label>'
 
 
-def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_md: str, title: str) -> Path:
+def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_md: str, title: str,
+          partly_read: List[dict] = ()) -> Path:
     rows = []
     for r in runs:
         rel = os.path.relpath(r["path"], out)
@@ -70,6 +71,8 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         f'<img src="figures/{_e(f["file"])}" alt="{_e(f["caption"])}"><figcaption>{_e(f["caption"])}</figcaption></figure>'
         for f in figures)
     skipped_html = "".join(f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in skipped) or "<li>none</li>"
+    partly_html = ("<h2>Partly read</h2><ul id=\"partly-read\">" + "".join(
+        f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in partly_read) + "</ul>") if partly_read else ""
     page = f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title><style>{_STYLE}</style></head>
 <body><h1>{_e(title)}</h1>
@@ -82,7 +85,7 @@ statistic; configurations that differ in anything but the seed are never pooled.
 <h2>Runs</h2><table id="runs"><thead><tr><th>experiment</th><th>env</th><th>configuration</th><th>seed</th>
 <th>status</th><th>last step</th><th>final value</th><th>differs from siblings</th><th>directory</th><th>config</th>
 </tr></thead><tbody>{"".join(rows)}</tbody></table>
-<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>
+<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>{partly_html}
 <script>{_SCRIPT}</script></body></html>
 """
     path = out / "index.html"

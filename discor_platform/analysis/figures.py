@@ -175,7 +175,8 @@ def discor_diagnostics(train: pd.DataFrame, out: Path, style) -> Dict[str, str]:
     d = train[train["discor_tau1"].notna()]
     cols = [c for c in ("discor_tau1", "weight_ess", "weight_td_corr") if c in d]
     for env, g in d.groupby("env"):
-        fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 3.2))
+        fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 3.2), squeeze=False)
+        axes = axes[0]  # a list of panels even when a log has tau alone
         for config, c in g.groupby("config"):
             m = c.groupby("step")[cols].mean()
             n = c["seed"].nunique()
