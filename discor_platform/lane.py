@@ -5,6 +5,7 @@ a fused group build theirs here."""
 from __future__ import annotations
 
 import random
+import sys
 import uuid
 from pathlib import Path
 
@@ -43,12 +44,17 @@ def _seed_everything(cfg, n_threads: int) -> None:
     torch.manual_seed(cfg.seed)
     if n_threads:
         torch.set_num_threads(n_threads)
-    set_determinism(bool(cfg.deterministic))
+    set_determinism(bool(cfg.deterministic), compiled=bool(cfg.compile))
 
 
-def set_determinism(deterministic: bool) -> None:
+def set_determinism(deterministic: bool, compiled: bool = False) -> None:
     """torch's deterministic algorithms (config ``deterministic``), as every run sets them."""
-    torch.use_deterministic_algorithms(deterministic)
+    if compiled or "torch._inductor.config" in sys.modules:
+        torch.use_deterministic_algorithms(deterministic)  # Inductor's kernels follow the flag too
+    else:
+        # The same flag without Inductor's: torch.use_deterministic_algorithms imports Inductor
+        # and Dynamo for it (~1 s of every run's start), which eager runs never use.
+        torch._C._set_deterministic_algorithms(deterministic, warn_only=False)
     # Deterministic mode also fills every new tensor with NaN, to make reads of uninitialised
     # memory reproducible: one extra pass over each intermediate (5-15% of an update here).
     # Nothing here reads memory it did not write, so the results are the same without it.

@@ -8,7 +8,7 @@ from hydra import compose, initialize_config_dir
 
 from conftest import cli
 from discor_platform.__main__ import config_dir
-from discor_platform.config.precheck import group_options, user_groups
+from discor_platform.config.precheck import group_options, is_user_group, user_groups
 from discor_platform.config.schema import register
 from discor_platform.config.validate import EXACT_ONLY_WEIGHTINGS, SAMPLED_ONLY_WEIGHTINGS, validate
 from discor_platform.tabular import MDP_NAMES
@@ -54,6 +54,15 @@ def test_groups_required_by_the_brief_exist():
         assert {"algo", "algo/weighting", "env", "logger", "experiment", "trainer"} <= groups
         assert {"stick_pull", "push_wall", "stick_push", "dial_turn", "hammer", "peg_insert_side", "mt1",
                 "pendulum", "halfcheetah", "hopper", "walker2d", "ant"} <= set(group_options("env"))
+
+
+def test_the_one_lookup_group_check_agrees_with_the_listing():
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        groups = user_groups()
+        assert all(is_user_group(g) for g in groups)
+        not_groups = ["seed", "algo.batch_size", "hydra/launcher", "hydra", "protocol", "protocol/tabular", "nope",
+                      "algo/nope", "trainer.total_steps"]
+        assert not any(is_user_group(k) for k in not_groups)
 
 
 BAD = [

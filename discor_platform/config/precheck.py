@@ -24,10 +24,18 @@ from discor_platform.config.validate import validate
 _MAX_COMPOSITIONS = 64
 
 
-def user_groups() -> List[str]:
-    groups = GlobalHydra.instance().hydra.list_all_config_groups()
+def _is_user_group(group: str) -> bool:
     # protocol/: settings the tree applies itself (the tabular suite's, smoke's replay), not a user choice.
-    return [g for g in groups if not g.startswith("hydra") and g.split("/")[0] != "protocol"]
+    return not group.startswith("hydra") and group.split("/")[0] != "protocol"
+
+
+def user_groups() -> List[str]:
+    return [g for g in GlobalHydra.instance().hydra.list_all_config_groups() if _is_user_group(g)]
+
+
+def is_user_group(key: str) -> bool:
+    """``user_groups()`` membership by one look-up (listing every group costs ~0.4 s a command)."""
+    return _is_user_group(key) and GlobalHydra.instance().config_loader().repository.group_exists(key)
 
 
 def group_options(group: str, search: Iterable[str] = ()) -> List[str]:
@@ -86,10 +94,9 @@ def _require_options(key: str, values, options, null_ok: bool = True) -> None:
 
 
 def _check_groups(parsed, search=()) -> None:
-    groups = user_groups()
     for ov in parsed:
         key = ov.get_key_element().lstrip("+~")
-        if key not in groups or ov.is_delete():
+        if ov.is_delete() or not is_user_group(key):
             continue
         if key in APPENDED_GROUPS and not ov.get_key_element().startswith("+"):
             raise ConfigError(f"{key} is appended to the defaults, write +{ov.input_line} "

@@ -20,7 +20,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.stats import spearmanr
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
@@ -28,6 +27,8 @@ def spearman(x: np.ndarray, y: np.ndarray) -> float:
     x, y = np.asarray(x, np.float64).ravel(), np.asarray(y, np.float64).ravel()
     if x.size < 2 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return float("nan")
+    from scipy.stats import spearmanr  # here: scipy.stats costs every run's start ~0.6 s
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return float(spearmanr(x, y).statistic)
