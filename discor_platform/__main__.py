@@ -1,6 +1,7 @@
 """``python -m discor_platform [overrides]``: compose, validate, build, run."""
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from pathlib import Path
@@ -28,6 +29,7 @@ def _fail(message: str) -> None:
 def _job(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
+    from discor_platform import sweep_parent
     from discor_platform.config.errors import ConfigError
     from discor_platform.run import run
     from discor_platform.storage import StorageError
@@ -46,6 +48,10 @@ def _job(cfg: DictConfig) -> None:
         # the checkpoint is on disk, so the requeued job resumes exactly.
         if callable(stop.previous_handler) and stop.previous_handler is not signal.default_int_handler:
             stop.previous_handler(stop.signum, None)
+        if sweep_parent.orphaned():  # a worker of a sweep that is gone: no one will send it more work
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(128 + stop.signum)
         sys.exit(128 + stop.signum)
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import random
 import signal
+import sys
 import time
 from collections import defaultdict
 from typing import Dict, List
@@ -15,6 +16,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from discor_platform.sweep_parent import watch_if_sweep_worker
 from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
 
 
@@ -225,11 +227,19 @@ def drive(loop, resumed: bool, desc: str | None = None) -> None:
     if not resumed:
         loop.begin()
     old = loop.install_signal_handlers()
+    orphaned = watch_if_sweep_worker()  # a local sweep's worker: stop once the sweep is gone
     bar = tqdm(total=loop.total_steps, initial=loop.step, unit="step", dynamic_ncols=True,
                disable=not loop.t.progress_bar, mininterval=1.0, desc=desc)
     loop.start_clock()
     try:
         while loop.step < loop.total_steps:
+            if orphaned is not None and loop.stop_signal is None and orphaned.gone():
+                try:
+                    print("discor_platform: the sweep that started this run has exited; stopping at a checkpoint "
+                          "(re-run the sweep to resume)", file=sys.stderr, flush=True)
+                except OSError:  # its stderr may have been a pipe to the sweep
+                    pass
+                loop.stop_signal = signal.SIGTERM
             stop = loop.stop_signal
             if stop is not None:
                 loop.checkpoint()  # with the pending window, which the resumed run logs

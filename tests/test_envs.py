@@ -104,3 +104,37 @@ def test_local_parallel_sweep_gives_each_job_its_share_of_the_cores(workdir):
     assert len(dirs) == 2
     share = max(1, (os.cpu_count() or 1) // 2)
     assert all(json.loads((d / "run.json").read_text())["torch_threads"] == share for d in dirs)
+
+
+def test_killing_a_local_sweep_stops_its_jobs_each_at_a_checkpoint(workdir):
+    """loky's workers outlive their sweep's process; each job watches its parent (sweep_parent.py)."""
+    import json
+    import signal
+    import time
+    from pathlib import Path
+
+    from conftest import _start
+
+    pytest.importorskip("hydra_plugins.hydra_joblib_launcher", reason="the slurm extra is not installed")
+    args = ["-m", "hydra/launcher=local_parallel", "hydra.launcher.n_jobs=2", "seed=0,1"] + TINY[:2] + [
+        "trainer.total_steps=50000", "trainer.checkpoint_every=100", "trainer.eval_every=100000"]
+    sweep = _start(workdir, args)
+    deadline = time.time() + 120
+    while len({c.parents[2] for c in workdir.rglob("checkpoints/step_*/COMPLETE")}) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    workers = [int(p) for p in Path(f"/proc/{sweep.pid}/task/{sweep.pid}/children").read_text().split()]
+    workers = [w for w in workers if "LokyProcess" in Path(f"/proc/{w}/cmdline").read_text()]
+    assert len(workers) == 2, workers
+    sweep.send_signal(signal.SIGTERM)
+    sweep.communicate(timeout=60)
+    deadline = time.time() + 30
+    while any(Path(f"/proc/{w}").exists() for w in workers) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not any(Path(f"/proc/{w}").exists() for w in workers), "a job kept training after its sweep was gone"
+    dirs = run_dirs(workdir)
+    infos = [json.loads((d / "run.json").read_text()) for d in dirs]
+    assert len(dirs) == 2 and all(i["interrupted"]["signal"] == "SIGTERM" for i in infos), infos
+    for d, info in zip(dirs, infos):  # stopped as at SIGTERM: a checkpoint at the step it stopped, to resume from
+        step = info["interrupted"]["step"]
+        assert 0 < step < 50000 and (d / "checkpoints" / f"step_{step:012d}" / "COMPLETE").is_file(), \
+            sorted(p.name for p in (d / "checkpoints").iterdir())
