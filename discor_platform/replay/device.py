@@ -18,7 +18,11 @@ from discor_platform.replay.ring import ReplayBuffer
 
 
 def zeros_like_host(array: np.ndarray, device: torch.device) -> torch.Tensor:
-    """A zero device tensor of a host array's shape and dtype."""
+    """A zero device tensor of a host array's shape and dtype. On the CPU from numpy's zeros,
+    whose pages the kernel commits only when written, as the host buffer's are: torch.zeros
+    writes every byte (34 s and 7 GB at once for Atari's 1M-transition frame store)."""
+    if torch.device(device).type == "cpu":
+        return torch.from_numpy(np.zeros(array.shape, array.dtype))
     return torch.zeros(array.shape, dtype=torch.from_numpy(array[:0]).dtype, device=device)
 
 
