@@ -112,7 +112,7 @@ def test_mt10_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path):
     assert list(run.glob("metaworld_MT10_seed402_tasks.pkl"))
 
 
-@pytest.mark.parametrize("replay", ["host", "device"])
+@pytest.mark.parametrize("replay", ["host", pytest.param("device", marks=pytest.mark.slow)])
 def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path, replay):
     """Also with the frame replay mirrored on the learner's device (replay/device_frames.py)."""
     _need("atari")
@@ -125,6 +125,7 @@ def test_pong_smoke_run_killed_at_a_random_point_resumes_exactly(tmp_path, repla
     assert ("device_generator" in _final(run)[1]["replay"]) == (replay == "device")
 
 
+@pytest.mark.slow  # the fused-seed form of test_fused_seeds' check, on MT10
 def test_mt10_seeds_trained_together_are_ordinary_mt10_runs(tmp_path):
     """seeds= on a multi-task suite: each seed writes the run a single MT10 run writes (one
     eval row per task and their mean, per-task temperatures in a single run's shape)."""
@@ -146,6 +147,7 @@ def test_mt10_seeds_trained_together_are_ordinary_mt10_runs(tmp_path):
     assert "already finished" in cli(args + ["seed=403"], tmp_path).stdout
 
 
+@pytest.mark.slow  # fused-seed resume (test_fused_seeds) and MT10 resume (above) in one
 def test_mt10_seeds_together_killed_at_a_random_point_resume_exactly(tmp_path):
     """A two-seed MT10 group (per-task temperatures stacked [2, 10]) SIGKILLed after a
     checkpoint resumes as the uninterrupted group: every seed's logs, agent, DisCor state

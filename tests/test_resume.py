@@ -33,7 +33,7 @@ def test_same_seed_same_eval_csv(reference, tmp_path):
     _assert_same_tree(_final(run_dir)[1]["agent"], _final(reference)[1]["agent"])
 
 
-@pytest.mark.parametrize("attempt", [0, 1])
+@pytest.mark.parametrize("attempt", [0, pytest.param(1, marks=pytest.mark.slow)])
 def test_sigkill_at_a_random_point_then_resume_is_exact(reference, tmp_path, attempt):
     proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
@@ -136,7 +136,8 @@ DQN_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1600"
                    "algo.eps_decay_steps=500", "seed=3"]
 
 
-@pytest.mark.parametrize("args", [ARGS + ["algo=per_sac"], DQN_ARGS, ARGS + ["algo=per_sac", "replay_device=device"]],
+@pytest.mark.parametrize("args", [ARGS + ["algo=per_sac"], DQN_ARGS, pytest.param(
+    ARGS + ["algo=per_sac", "replay_device=device"], marks=pytest.mark.slow)],
                          ids=["per_sac", "discor_dqn_nstep", "per_sac_device_replay"])
 def test_weighting_state_resumes_exactly(tmp_path, args):
     """Priorities and beta (PER); error models, their targets and optimiser, temperatures (DisCor);
@@ -150,7 +151,7 @@ def test_weighting_state_resumes_exactly(tmp_path, args):
         _assert_same_tree(state[key], ref_state[key], key)
 
 
-@pytest.mark.parametrize("damage", ["garbage,line,@@@\n", "90"])
+@pytest.mark.parametrize("damage", [pytest.param("garbage,line,@@@\n", marks=pytest.mark.slow), "90"])
 def test_a_damaged_log_line_is_dropped_on_resume_and_the_run_ends_identical(reference, tmp_path, damage):
     proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)

@@ -175,7 +175,8 @@ def test_allocated_threads_and_deterministic_convolutional_runs_are_not_governed
 
 @pytest.mark.parametrize("args", [
     ["env=halfcheetah", "algo=discor_sac", "trainer.warmup_steps=1000", "trainer.total_steps=1300"],
-    ["env=cartpole", "algo=per_dqn", "trainer.warmup_steps=500", "trainer.total_steps=1700"],
+    pytest.param(["env=cartpole", "algo=per_dqn", "trainer.warmup_steps=500", "trainer.total_steps=1700"],
+                 marks=pytest.mark.slow),
 ], ids=["discor_sac", "per_dqn"])
 def test_mlp_agents_compute_the_same_bits_with_1_or_2_threads(tmp_path, args):
     """Why the governor may change an MLP run's threads while it trains (256x256, batch 256:
