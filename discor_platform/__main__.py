@@ -69,6 +69,13 @@ def _register_slurm_launcher() -> None:
     Plugins.instance().register(PackedSlurmLauncher)
 
 
+def _flags_first(argv, overrides):
+    rest = list(argv)
+    for override in overrides:
+        rest.remove(override)
+    return rest + list(overrides)
+
+
 def main() -> None:
     from discor_platform.config.precheck import precheck, print_help
     from discor_platform.config.schema import register
@@ -80,7 +87,10 @@ def main() -> None:
     _register_slurm_launcher()
     from hydra._internal.utils import get_args_parser
 
-    args = get_args_parser().parse_args(sys.argv[1:])  # Hydra's own parser: its flags, its errors
+    # Hydra's own parser (its flags, its errors), taking flags between overrides too
+    # (`... algo=sac -m seed=0,1`), which Hydra's parse inside _job below does not: flags first.
+    args = get_args_parser().parse_intermixed_args(sys.argv[1:])
+    sys.argv[1:] = _flags_first(sys.argv[1:], args.overrides)
     if args.help:
         print_help(config_dir())
         return

@@ -88,3 +88,10 @@ def test_a_folder_that_is_not_a_run_directory_is_refused_and_left_as_it_was(work
     (folder / "paper.txt").write_text("mine")
     _refused(cli(TINY + [f"hydra.run.dir={folder}"], workdir, check=False), "is not a discor_platform run directory")
     assert sorted(p.name for p in folder.iterdir()) == ["paper.txt"]  # not even Hydra's job log
+
+
+def test_flags_may_come_after_overrides(workdir):
+    """Hydra's parser refuses `overrides -m overrides` with its usage text; ours takes it."""
+    _refused(cli(TINY + ["-m", "algo=sac,sacc"], workdir, check=False), "unknown algo 'sacc'", "valid choices")
+    shown = cli(TINY + ["algo=discor_sac", "--cfg", "job", "seed=11"], workdir)
+    assert "seed: 11" in shown.stdout and "name: discor" in shown.stdout and list(workdir.iterdir()) == []
