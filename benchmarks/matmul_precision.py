@@ -24,6 +24,7 @@ from torch import nn
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import update_speed as U  # noqa: E402
+from ensemble_layer import _us  # noqa: E402
 
 from discor_platform.agents import networks as N  # noqa: E402
 from discor_platform.config.schema import register  # noqa: E402
@@ -38,18 +39,6 @@ def bf16_matmuls():
         yield
     finally:
         _precision("mkldnn", "matmul", "none")
-
-
-def _median_us(f, reps=7, n=100) -> float:
-    for _ in range(20):
-        f()
-    times = []
-    for _ in range(reps):
-        t = time.perf_counter()
-        for _ in range(n):
-            f()
-        times.append((time.perf_counter() - t) / n * 1e6)
-    return statistics.median(times)
 
 
 def shapes() -> None:
@@ -70,9 +59,9 @@ def shapes() -> None:
     G12, W12 = r(256, 12), r(12, 256)
     print("matmul shapes, us per call: fp32 | matmul precision bf16")
     for name, f in cases.items():
-        fp32 = _median_us(f)
+        fp32 = _us(f, n=100)
         with bf16_matmuls():
-            medium = _median_us(f)
+            medium = _us(f, n=100)
         print(f"  {name}: {fp32:.0f} | {medium:.0f} ({fp32 / medium:.2f}x)")
 
 

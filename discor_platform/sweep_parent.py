@@ -18,6 +18,7 @@ class ParentWatch:
         self.parent = os.getppid()
         self.every_s = every_s
         self._next = time.monotonic() + every_s
+        self.found_gone = False
 
     def gone(self) -> bool:
         """Has the process that started this one exited (checked at most every ``every_s``)?"""
@@ -27,8 +28,6 @@ class ParentWatch:
         self._next = now + self.every_s
         self.found_gone = os.getppid() != self.parent  # an orphan is adopted by init or a subreaper
         return self.found_gone
-
-    found_gone = False
 
 
 _watch: ParentWatch | None = None
