@@ -65,10 +65,25 @@ def identity(cfg) -> dict:
     return flat
 
 
+def _tau_rule_ran(saved: dict) -> str:
+    """Before tau_rule, tabular DisCor (exact mode, the sampled oracle) took tau from the mean
+    of its exponent's argument unless tau was fixed; online DisCor always moved it as the paper."""
+    tabular = saved.get("trainer.source") == "exact" or saved.get("algo.weighting.name") == "discor_oracle"
+    return "mean_exponent" if tabular and not saved.get("algo.weighting.fixed_tau") else "moving_average"
+
+
 # Keys added to the configuration after runs were made with it: a saved config without one
-# ran as this value does, so it may resume under it.
+# ran as this value does (a function of the saved flat config where that depends on it), so it
+# may resume under it.
 ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto", "algo.weighting.exact_base": "uniform",
-               "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero"}
+               "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero",
+               "algo.weighting.tau_rule": _tau_rule_ran}
+
+
+def ran_as(key: str, saved: dict):
+    """The value an ADDED_LATER key had in a run whose flat config ``saved`` lacks it."""
+    value = ADDED_LATER[key]
+    return value(saved) if callable(value) else value
 
 
 # Keys dropped from a schema where they never had an effect (exact FQI fits every (s, a) and
@@ -90,7 +105,7 @@ def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
     saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
     renamed = renamed_keys()
     saved = {renamed.get(k, k) if renamed.get(k) in now else k: v for k, v in saved.items()}  # same knob, new name
-    saved = {**{k: v for k, v in ADDED_LATER.items() if k in now}, **saved}  # keys this configuration has
+    saved = {**{k: ran_as(k, saved) for k in ADDED_LATER if k in now}, **saved}  # keys this configuration has
     saved = {k: v for k, v in saved.items() if k in now or k not in REMOVED_LATER}
     diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
             for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]

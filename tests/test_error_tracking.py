@@ -40,11 +40,14 @@ def _discor(agent, mdp, name="discor", **kw):
     return make_exact_weighting(cfg, agent, mdp, "cpu")
 
 
-def test_exact_discor_on_the_replay_base_by_hand():
+@pytest.mark.parametrize("rule", ["mean_exponent", "moving_average"])
+def test_exact_discor_on_the_replay_base_by_hand(rule):
+    """tau from the mean exponent under the base, or the paper's moving average of E_base[Delta]
+    (tau_0 = 10, eta = 0.1: tau_1 = 9 after Delta_0 = 0, the weights of k = 1 at tau 9)."""
     mdp = chain_mdp()
     gamma = 0.5
     agent = FixedAgent(np.zeros((3, 2)), gamma, 0.0)
-    w = _discor(agent, mdp, exact_base="replay")
+    w = _discor(agent, mdp, exact_base="replay", tau_rule=rule, tau_rate=0.1)
     # k = 0: Delta_0 = 0, so the weights are the base itself, d^{pi_0} (uniform pi_0 here)
     d0 = visitation(mdp, np.full((3, 2), 0.5))
     np.testing.assert_allclose(w.distribution(None).numpy(), d0.ravel(), rtol=1e-6)
@@ -55,11 +58,15 @@ def test_exact_discor_on_the_replay_base_by_hand():
     d1 = visitation(mdp, np.array([[0, 1], [1, 0], [0, 1]], float))
     base = (d0 + d1) / 2  # the replay mixture: the mean of d^{pi_0} and d^{pi_1}
     next_error = np.array([[0, 0.5], [0.5, 1], [1, 1]])  # gamma P^{pi_1} Delta_1 (test_tabular_fqi)
-    tau = (base * next_error).sum() + 1e-6
+    tau = (base * next_error).sum() + 1e-6 if rule == "mean_exponent" else 9.0
     expected = base * np.exp(-next_error / tau)
     np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(),
                                rtol=1e-5, atol=1e-7)
     assert w.tau == pytest.approx(tau, rel=1e-6)
+    if rule == "moving_average":  # the next tau moves towards the base's mean of Delta_1
+        delta1 = np.array([[0.5, 0], [1, 0], [0, 2]])
+        w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Q1.ravel())})
+        assert w.tau == pytest.approx(0.9 * 9.0 + 0.1 * (base * delta1).sum(), rel=1e-6)
 
 
 def test_the_oracle_tracks_the_true_error_exactly():
@@ -70,7 +77,7 @@ def test_the_oracle_tracks_the_true_error_exactly():
     np.testing.assert_allclose(oracle.error_estimate(), error)
     oracle.distribution(None)
     assert oracle.weights_tv_oracle() == pytest.approx(0.0, abs=1e-12)
-    discor = _discor(agent, mdp)  # Delta_0 = 0: uniform weights against the oracle's
+    discor = _discor(agent, mdp, tau_init=0.1)  # Delta_0 = 0: uniform weights against the oracle's at tau 0.1
     discor.distribution(None)
     assert discor.weights_tv_oracle() > 0.01
 

@@ -16,6 +16,17 @@ def test_run_json_records_the_run(workdir):
     for pkg in ("torch", "gymnasium", "metaworld", "ale-py", "hydra-core"):
         assert pkg in info["versions"]
     assert {"start_time", "end_time", "host", "git", "slurm_job_id"} <= set(info)
+    # which CPU made it: read back from /proc/cpuinfo and torch by independent calls
+    import torch
+    cpu = info["cpu"]
+    assert cpu["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    model = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), None)
+    assert cpu["model"] == model and cpu["logical_cpus"] >= 1
+    flags = set(next(ln for ln in open("/proc/cpuinfo") if ln.startswith("flags")).split(":", 1)[1].split())
+    assert set(cpu["isa_flags"]) == flags & {"avx2", "fma", "avx512f", "avx512_vnni", "avx512_bf16",
+                                              "amx_tile", "amx_bf16", "amx_int8"}
+    assert cpu["blas"] in torch.__config__.show() and cpu["onednn"] in torch.__config__.show()
+    assert "cpu_resumed_on" not in info
     assert (run_dir / ".hydra" / "config.yaml").exists() and (run_dir / ".hydra" / "overrides.yaml").exists()
     header = (run_dir / "eval.csv").read_text().splitlines()[0]
     # the evaluation's columns, then the Monte-Carlo error check's (SAC: no error model)

@@ -44,8 +44,10 @@ def test_exact_mode_runs_in_the_generic_trainer(workdir):
 def test_exact_weight_statistics_are_those_of_the_weights_used(workdir, weighting):
     """train.csv's weight statistics describe the distribution over the table: exactly those of
     equal weights for Unif(s, a), far from them for d^pi (cliffwalk's near-greedy policy visits
-    one path) and the oracle's (Q_0's error is larger on some (s, a) than on others)."""
-    cli(["env=cliffwalk", f"algo/weighting={weighting}", "trainer.total_steps=3"] + EXACT, workdir)
+    one path) and the oracle's (Q_0's error is larger on some (s, a) than on others; from tau_0 = 0.1,
+    where the paper's tau_0 = 10 keeps its first weights near uniform)."""
+    sharp = ["algo.weighting.tau_init=0.1"] if weighting == "discor_oracle" else []
+    cli(["env=cliffwalk", f"algo/weighting={weighting}", "trainer.total_steps=3"] + sharp + EXACT, workdir)
     (run,) = run_dirs(workdir)
     ess = [float(r["weight_ess"]) for r in _rows(run / "train.csv")]
     assert len(ess) == 3

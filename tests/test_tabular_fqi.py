@@ -67,10 +67,12 @@ def test_visitation_matches_monte_carlo():
 
 
 def test_discor_delta_recursion_by_hand():
+    """Algorithm 1's recursion, with the earlier tabular temperature (tau_rule=mean_exponent:
+    tau = the mean of the exponent's argument)."""
     mdp = chain_mdp()
     gamma = 0.5
     agent = FixedAgent([[0, 0], [0, 0], [0, 0]], gamma, 0.0)
-    w = _weighting("discor", agent, mdp)
+    w = _weighting("discor", agent, mdp, tau_rule="mean_exponent")
     # k = 0: Delta_0 = 0 -> uniform weights
     np.testing.assert_allclose(w.distribution(None).numpy(), np.full(6, 1 / 6), rtol=1e-6)
     Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
@@ -89,13 +91,65 @@ def test_discor_delta_recursion_by_hand():
     np.testing.assert_allclose(w.delta, next_error)
 
 
+@pytest.mark.parametrize("name", ["discor", "discor_oracle"])
+def test_tabular_discor_temperature_defaults_to_the_papers_rule(name):
+    """App. H.2 / Algorithm 3 line 11, for all experiments: tau_0 = 10, then
+    tau <- (1 - eta) tau + eta mean(Delta), eta = 0.005 (one FQI iteration, one update)."""
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS[name])
+    assert (cfg.tau_init, cfg.tau_rate, cfg.tau_rule, cfg.fixed_tau) == (10.0, 0.005, "moving_average", False)
+
+
+def test_exact_discor_moving_average_temperature_by_hand():
+    """The chain of the test above, tau_0 = 10, eta = 0.1. k = 0: Delta_0 = 0, uniform weights at
+    tau 10, then tau_1 = 0.9 * 10 + 0.1 * 0 = 9. Delta_1 = [[0.5, 0], [1, 0], [0, 2]] (mean 3.5/6).
+    k = 1: the weights exp(-x / 9) with x = gamma P^{pi_1} Delta_1, then
+    tau_2 = 0.9 * 9 + 0.1 * 3.5/6 = 8.158333."""
+    mdp, gamma = chain_mdp(), 0.5
+    agent = FixedAgent([[0, 0], [0, 0], [0, 0]], gamma, 0.0)
+    w = _weighting("discor", agent, mdp, tau_rate=0.1)
+    np.testing.assert_allclose(w.distribution(None).numpy(), np.full(6, 1 / 6), rtol=1e-6)
+    Q1 = np.array([[0, 1], [2, 0], [0, 3]], float)
+    Y0 = np.array([[0.5, 1], [1, 0], [0, 1]], float)
+    logged = w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())})
+    assert float(logged["discor_tau1"]) == pytest.approx(10.0)   # the tau the weights used
+    assert w.tau == pytest.approx(9.0)                            # the next one
+    agent.Q = Q1
+    next_error = np.array([[0, 0.5], [0.5, 1], [1, 1]])
+    expected = np.exp(-next_error / 9.0)
+    np.testing.assert_allclose(w.distribution(None).numpy(), (expected / expected.sum()).ravel(), rtol=1e-5)
+    logged = w.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Q1.ravel())})
+    assert float(logged["discor_tau1"]) == pytest.approx(9.0)
+    assert w.tau == pytest.approx(0.9 * 9 + 0.1 * 3.5 / 6)
+    # the temperature is part of the checkpoint: a restored weighting goes on from tau_2
+    restored = _weighting("discor", agent, mdp, tau_rate=0.1)
+    restored.load_state_dict(w.state_dict())
+    assert restored.tau == w.tau
+    # fixed_tau keeps tau_0 whatever Delta does
+    fixed = _weighting("discor", agent, mdp, fixed_tau=True, tau_init=2.0)
+    fixed.distribution(None)
+    fixed.observe({"q": torch.tensor(Q1.ravel())[None], "target": torch.tensor(Y0.ravel())})
+    assert fixed.tau == 2.0
+
+
+def test_exact_oracle_moving_average_tracks_the_mean_true_error():
+    """The oracle's tau moves towards E_b |Q_k - Q*| (here Unif(s, a)), the error it weights by."""
+    mdp = build_mdp("cliffwalk")
+    Q = np.random.default_rng(5).normal(size=(26, 2))
+    agent = FixedAgent(Q, 0.95, 0.1)
+    w = _weighting("discor_oracle", agent, mdp, tau_rate=0.5)
+    w.distribution(None)
+    w.observe({})
+    true_mean = np.abs(Q - mdp.q_star(0.95, 0.1)).mean()
+    assert w.tau == pytest.approx(0.5 * 10 + 0.5 * true_mean)
+
+
 def test_discor_started_from_the_true_initial_error_by_hand():
     """delta_init=true_error: Delta_0 = |Q_0 - Q*| (Q* of the chain with gamma 0.5 by hand:
     V*(2) = 1 + V*(2) / 2 = 2, so Q* = [[0.25, 0.5], [0.5, 1], [1, 2]]); then Algorithm 1's recursion."""
     mdp, gamma = chain_mdp(), 0.5
     Q0 = np.array([[0, 1], [1, 0], [0, 1]], float)              # greedy pi_0: right, stay, right
     agent = FixedAgent(Q0, gamma, 0.0)
-    w = _weighting("discor", agent, mdp, delta_init="true_error")
+    w = _weighting("discor", agent, mdp, delta_init="true_error", tau_rule="mean_exponent")
     np.testing.assert_allclose(w.delta, [[0.25, 0.5], [0.5, 1], [1, 1]], atol=1e-7)
     # sum_a' pi_0 Delta_0(s', a') = [0.5, 0.5, 1]; P of it: [[0.5, 0.5], [0.5, 1], [1, 1]]; times gamma:
     next_error = np.array([[0.25, 0.25], [0.25, 0.5], [0.5, 0.5]])
@@ -143,7 +197,7 @@ def test_oracle_weights_by_an_independent_route():
     rng = np.random.default_rng(2)
     Q = rng.normal(size=(26, 2))
     agent = FixedAgent(Q, gamma, alpha)
-    w = _weighting("discor_oracle", agent, mdp).distribution(None).numpy()
+    w = _weighting("discor_oracle", agent, mdp, tau_rule="mean_exponent").distribution(None).numpy()
     P = mdp.dense_P()
     pi = np.exp(Q / alpha - logsumexp(Q / alpha, axis=1, keepdims=True))
     err = np.abs(Q - mdp.q_star(gamma, alpha))
@@ -270,9 +324,12 @@ def _stable_solve_iteration(returns, threshold=0.9):
 
 def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
     """Theorem 2.1 / D.3, qualitatively (4 seeds): on the depth-5 tree with aliased features, on-policy
-    FQI lacks corrective feedback; DisCor (oracle) solves it in a few iterations.
-    Measured (iterations until the normalised return stays >= 0.9): on-policy [inf, inf, 7, 57],
-    oracle [6, 40, 6, 7]."""
+    FQI lacks corrective feedback; DisCor (oracle) solves it in a few iterations. The oracle here
+    takes tau from the error's own scale (tau_rule=mean_exponent), the sharp distribution the
+    theorem's argument is about; with the paper's practical tau (tau_0 = 10, moving average) the
+    weights stay near uniform and one seed of 4 is unsolved in 60 iterations ([6, 6, 6, inf]).
+    Measured (iterations until the normalised return stays >= 0.9) on AMD EPYC (avx512_bf16):
+    on-policy [20, inf, 7, 20], oracle [6, 40, 6, 6]; on Intel (AMX): [inf, inf, 7, 57], [6, 40, 6, 7]."""
     mdp = build_mdp("tree", 5)
     solve = {}
     for name in ("onpolicy", "discor_oracle"):
@@ -281,7 +338,7 @@ def test_tree_on_policy_needs_many_more_iterations_than_the_oracle():
             torch.manual_seed(seed)
             agent = FQI(OmegaConf.structured(FQIConfig), None, torch.device("cpu"), mdp)
             ev = TabularEvaluator(mdp, "tree", 0.95, 0.01, True)
-            w = _weighting(name, agent, mdp)
+            w = _weighting(name, agent, mdp, **({"tau_rule": "mean_exponent"} if name == "discor_oracle" else {}))
             returns = []
             for k in range(1, 61):
                 _iterate(agent, w)

@@ -35,3 +35,4 @@ NStepDiscount = _choices("NStepDiscount", "power", "plain")
 ExactBase = _choices("ExactBase", "uniform", "replay")
 DeltaInit = _choices("DeltaInit", "zero", "true_error", "reward_bound")
 NextActions = _choices("NextActions", "shared", "independent")
+TauRule = _choices("TauRule", "moving_average", "mean_exponent")  # weighting/temperature.py

@@ -9,7 +9,7 @@ from typing import ClassVar, Optional, Tuple
 from omegaconf import MISSING
 
 from discor_platform.config.choices import (CriticReduce, DeltaInit, ErrorOutput, ExactBase, NextActions,
-                                             NStepDiscount)
+                                             NStepDiscount, TauRule)
 from discor_platform.config.errors import require
 
 
@@ -88,9 +88,13 @@ class DisCorConfig(WeightingConfig):
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactDisCor"
     tau_init: float = 10.0
     # EMA rate of tau towards the batch mean of Delta(s, a); the paper uses the
-    # target-update rate, 0.005.
+    # target-update rate, 0.005. Tabular exact mode: per FQI iteration (one iteration, one update).
     tau_rate: float = 0.005
     fixed_tau: bool = False       # ablation: keep tau = tau_init (the paper: worse)
+    # moving_average: the paper's rule for every experiment (App. H.2, Alg. 3 line 11), tau <-
+    # (1 - tau_rate) tau + tau_rate mean(Delta); mean_exponent (tabular only): the mean of the
+    # exponent's argument gamma P^pi Delta, this project's earlier tabular rule (weighting/temperature.py).
+    tau_rule: TauRule = TauRule.moving_average
     use_online_error_model: bool = False  # ablation: Delta instead of Delta_bar in the weights
     uniform_warmup_updates: int = 0       # uniform weights for the first N learning steps
     output: ErrorOutput = ErrorOutput.linear  # linear | softplus | relu: the error model's output transform
@@ -129,6 +133,9 @@ class DisCorConfig(WeightingConfig):
             require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
                                             "trainer=exact): it needs the MDP's model; online DisCor learns its "
                                             "error model")
+            require(w.tau_rule == "moving_average", "algo.weighting.tau_rule=mean_exponent is tabular only (exact mode, "
+                                                    "or the sampled discor_oracle); online DisCor's tau is the paper's "
+                                                    "moving average (valid choices here: moving_average)")
 
 
 @dataclass

@@ -6,6 +6,7 @@ import importlib.metadata
 import json
 import os
 import platform
+import re
 import socket
 import subprocess
 import sys
@@ -39,6 +40,49 @@ def git_commit() -> dict:
     except (OSError, subprocess.SubprocessError):
         commit, dirty = None, None
     return {"commit": commit, "dirty": dirty}
+
+
+# The instruction-set flags that decide which kernels torch and oneDNN take (the float bits
+# of a run differ between CPUs that differ in them).
+ISA_FLAGS = ("avx2", "fma", "avx512f", "avx512_vnni", "avx512_bf16", "amx_tile", "amx_bf16", "amx_int8")
+
+
+def _cpuinfo() -> dict:
+    fields = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if key in ("model name", "vendor_id", "flags", "Features", "CPU implementer") and key not in fields:
+                    fields[key] = value.strip()
+    except OSError:
+        pass
+    return fields
+
+
+def cpu_info() -> dict:
+    """Which CPU made the run and what torch dispatches to on it: the model, its ISA flags,
+    torch's CPU capability (the vectorised kernels it picked) and the BLAS / oneDNN it was built
+    with. Float results are bit-identical only between runs whose entries here agree."""
+    import torch
+
+    info = _cpuinfo()
+    flags = set((info.get("flags") or info.get("Features") or "").split())
+    config = torch.__config__.show()
+
+    def version_of(pattern: str):
+        found = re.search(pattern, config)
+        return found.group(1) if found else None
+
+    return {"model": info.get("model name") or platform.processor() or None,
+            "vendor": info.get("vendor_id"),
+            "logical_cpus": os.cpu_count(),
+            "isa_flags": [f for f in ISA_FLAGS if f in flags],
+            "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+            "blas": version_of(r"BLAS_INFO=([^,\s]+)"),
+            "mkl": version_of(r"Math Kernel Library Version ([\d.]+)"),
+            "onednn": version_of(r"MKL-DNN (v[\d.]+)") if torch.backends.mkldnn.is_available() else None}
 
 
 def now() -> str:
@@ -84,6 +128,11 @@ class RunInfo:
         weighting = cfg.algo.get("weighting") or {}
         if "next_actions" in weighting and cfg.algo.get("name") == "sac":  # which DisCor-SAC reading ran
             fields["discor_next_actions"] = str(weighting["next_actions"])
+        cpu = cpu_info()
+        if first or "cpu" not in self.data:
+            fields["cpu"] = cpu
+        elif cpu != self.data["cpu"]:  # resumed on another CPU: its later steps have that CPU's bits
+            fields["cpu_resumed_on"] = self.data.get("cpu_resumed_on", []) + [cpu]
         if first:
             fields["start_time"] = fields["last_start"]
             fields["starts"] = 1

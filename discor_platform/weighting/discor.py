@@ -25,6 +25,7 @@ import torch.nn.functional as F
 
 from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_
+from discor_platform.weighting import temperature
 
 
 def _compute(agent):
@@ -137,7 +138,7 @@ class DisCor(fused.Fusable):
         self.optimizer.step()
         delta_mean = delta.detach().mean(-1)
         if not self.fixed_tau:
-            self.tau.lerp_(delta_mean, self.tau_rate)
+            temperature.moving_average(self.tau, delta_mean, self.tau_rate)
         agent.update_error_target(self.error_target, self.error_model)
         self.learning_steps += 1
         stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(-1),

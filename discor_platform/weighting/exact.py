@@ -17,7 +17,10 @@ Protocol (exact_fqi.py calls them in this order each iteration k):
                  delta_init=reward_bound from a bound on it that needs only R, gamma and alpha);
                  b = Unif(s, a) or the replay mixture (exact_base)
   discor_oracle  the same with Delta_k replaced by the true error |Q_k - Q*|
-tau_k is the mean of the exponent's argument under b (plus 1e-6), or tau_init when fixed_tau.
+tau_k follows the paper's rule (App. H.2, weighting/temperature.py): tau_{k+1} = (1 - eta) tau_k
++ eta E_b[Delta_k] from tau_0 = tau_init, one FQI iteration counting as one update (eta = tau_rate);
+tau_rule=mean_exponent is the earlier tabular rule tau_k = E_b[gamma P^{pi_k} Delta_k] + 1e-6, and
+fixed_tau keeps tau_init.
 """
 from __future__ import annotations
 
@@ -30,8 +33,7 @@ import torch
 
 from discor_platform.evaluation.error_tracking import total_variation
 from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
-
-TAU_EPS = 1e-6
+from discor_platform.weighting import temperature
 
 
 def _normalised(w: np.ndarray, device) -> torch.Tensor:
@@ -129,14 +131,16 @@ class ExactPER(ExactWeighting):
 
 
 class ExactDisCor(ExactWeighting):
-    """b(s, a) exp(-x / tau_k), x = gamma [P^{pi_k} Delta_k](s, a), tau_k = E_b[x] + 1e-6.
+    """b(s, a) exp(-x / tau_k), x = gamma [P^{pi_k} Delta_k](s, a), tau_k by the temperature rule.
     b is Unif(s, a) or the replay mixture (``exact_base``)."""
     oracle = False  # ExactOracle: the true error in place of Delta
 
     def __init__(self, cfg, agent, mdp, device):
         super().__init__(cfg, agent, mdp, device)
         self._next_error = None
-        self.tau = float(cfg.tau_init)
+        self.tau = float(cfg.tau_init)  # the temperature of the next weights
+        self._mean_error = None           # E_b[Delta_k] of the last weights: tau's next step
+        self.moving_tau = temperature.follows_moving_average(cfg)
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
         self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
         # Delta_0: Algorithm 1's zero, the true initial error (a diagnostic) or its Q*-free
@@ -165,7 +169,7 @@ class ExactDisCor(ExactWeighting):
     def _weights_of(self, error: np.ndarray, base: np.ndarray, pi: np.ndarray):
         """(weights [S, A] summing to 1, gamma P^pi error, tau) for an error table."""
         next_error = self.agent.gamma * p_pi(self.mdp, pi, error)  # the error the target inherits
-        tau = float(self.cfg.tau_init) if self.cfg.fixed_tau else float((base * next_error).sum()) + TAU_EPS
+        tau = self.tau if self.cfg.fixed_tau or self.moving_tau else temperature.mean_exponent((base * next_error).sum())
         exponent = -next_error / tau
         w = base * np.exp(exponent - exponent.max())  # stable: max subtracted
         return w / w.sum(), next_error, tau
@@ -173,7 +177,9 @@ class ExactDisCor(ExactWeighting):
     def distribution(self, target) -> torch.Tensor:
         if self.replay is not None:
             self._base = self.replay.distribution(target).double().cpu().numpy().reshape(self.delta.shape)
-        w, self._next_error, self.tau = self._weights_of(self.error_estimate(), self._base, self.policy())
+        error = self.error_estimate()
+        w, self._next_error, self.tau = self._weights_of(error, self._base, self.policy())
+        self._mean_error = float((self._base * error).sum())
         return _normalised(w, self.device)
 
     def weights_tv_oracle(self) -> float:
@@ -187,7 +193,10 @@ class ExactDisCor(ExactWeighting):
             shape = self.delta.shape
             bellman_after = (info["q"][0] - info["target"]).abs().double().cpu().numpy().reshape(shape)
             self.delta = bellman_after + self._next_error
-        return {"discor_tau1": torch.tensor(self.tau), "discor_delta_mean": torch.tensor(float(self.delta.mean()))}
+        logged = {"discor_tau1": torch.tensor(self.tau), "discor_delta_mean": torch.tensor(float(self.delta.mean()))}
+        if self.moving_tau:  # Algorithm 3 line 11, after the weights that used tau_k
+            self.tau = temperature.moving_average(self.tau, self._mean_error, float(self.cfg.tau_rate))
+        return logged
 
     def state_dict(self) -> dict:
         state = {"delta": torch.from_numpy(self.delta.copy()), "tau": self.tau}

@@ -7,8 +7,10 @@ trained online on a tabular MDP whose exact model is known.
   discor_oracle  w_i = softmax_batch(-gamma^k (1 - d_i) sum_a' pi_k(a'|s'_i) |Q_k - Q*|(s'_i, a') / tau)
 mu is the buffer's empirical state-action distribution; Q_k and pi_k = Boltzmann(Q_k) come
 from the agent's target network (Q_k of the current sampled-FQI iteration) and are
-recomputed when it changes. tau is the batch mean of the exponent's argument (+1e-6), or
-tau_init with fixed_tau. Weights are normalised over the batch. The plain replay buffer
+recomputed when it changes. tau follows the paper's rule (weighting/temperature.py): after each
+batch's weights, tau <- (1 - tau_rate) tau + tau_rate * the batch mean of |Q_k - Q*|(s_i, a_i), from
+tau_init; tau_rule=mean_exponent is the earlier batch mean of the exponent's argument (+1e-6), and
+fixed_tau keeps tau_init. Weights are normalised over the batch. The plain replay buffer
 (w = 1) is ``uniform``, PER and DisCor (with the learned error model) are the deep ones.
 """
 from __future__ import annotations
@@ -20,8 +22,9 @@ import torch
 
 from discor_platform.config.errors import ConfigError
 from discor_platform.tabular.mdp import boltzmann, visitation
+from discor_platform.weighting import temperature
 
-MU_EPS, TAU_EPS = 1e-6, 1e-6
+MU_EPS = 1e-6
 
 
 class StateIndex:
@@ -51,7 +54,8 @@ class TabularSampled:
         self.counts = np.zeros(S * A, np.int64)                 # N(s, a) in the buffer
         self.slot_sa = np.full(replay.capacity, -1, np.int64)   # which (s, a) each slot holds
         self._version, self._cache = None, None
-        self.tau = float(getattr(cfg, "tau_init", 1.0))
+        self.tau = float(getattr(cfg, "tau_init", 1.0))  # the temperature of the next weights
+        self.logged_tau = self.tau
 
     def on_add(self, idx: np.ndarray) -> None:
         old = self.slot_sa[idx]
@@ -91,11 +95,18 @@ class TabularSampled:
         next_states = self.states(batch["next_obs"].cpu().numpy())
         bootstrap = ((1.0 - batch["terminated"]) * batch["discount"]).cpu().numpy()
         x = bootstrap * (pi[next_states] * error[next_states]).sum(1)
-        self.tau = float(self.cfg.tau_init) if self.cfg.fixed_tau else float(x.mean()) + TAU_EPS
-        return torch.softmax(torch.as_tensor(-x / self.tau, dtype=torch.float32, device=self.device), dim=0)
+        moving = temperature.follows_moving_average(self.cfg)
+        if not (moving or self.cfg.fixed_tau):
+            self.tau = temperature.mean_exponent(x.mean())
+        weights = torch.softmax(torch.as_tensor(-x / self.tau, dtype=torch.float32, device=self.device), dim=0)
+        self.logged_tau = self.tau
+        if moving:  # Algorithm 3 line 11: the batch mean of the error at (s_i, a_i), after the weights
+            sa = self.slot_sa[idx]
+            self.tau = temperature.moving_average(self.tau, error.ravel()[sa].mean(), float(self.cfg.tau_rate))
+        return weights
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
-        return {"discor_tau1": torch.tensor(self.tau)} if self.cfg.name == "discor_oracle" else {}
+        return {"discor_tau1": torch.tensor(self.logged_tau)} if self.cfg.name == "discor_oracle" else {}
 
     def state_dict(self) -> dict:
         return {"counts": torch.from_numpy(self.counts.copy()), "slot_sa": torch.from_numpy(self.slot_sa.copy()),
