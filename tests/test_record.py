@@ -87,7 +87,7 @@ def test_compact_rewrites_an_older_record_in_place_and_reports_a_damaged_log(tmp
     assert sorted(r.eval["return_mean"].iloc[0] for r in runs) == [0.0, 0.333333]
 
 
-RECORDED = ["tabular_exact/runs/cliffwalk/fqi-00d0595f/seed0",   # FQI at alpha 0.1
+RECORDED = ["tabular_exact/runs/cliffwalk/fqi-3ba794cb/seed0",   # FQI at alpha 0.1
             "gym_noisy/runs/halfcheetah/sac-b084403e/seed7215"]  # SAC
 
 
@@ -142,3 +142,51 @@ def test_migrate_lets_recorded_runs_rerun_from_their_overrides(tmp_path):
         out = cli(args + ["hydra.mode=RUN", f"hydra.run.dir={run}"], tmp_path).stdout
         assert "already finished, nothing to do" in out, rel
     assert migrate(record) == 0  # a second migration changes nothing
+
+
+def test_migrate_records_the_tau_rule_a_run_ran_with(tmp_path):
+    """A tabular DisCor run made before tau_rule existed ran with the mean-exponent rule: the
+    migration writes that value and its override, and moves the run to the directory those
+    overrides name, so re-running them finds it finished (under today's default, the paper's
+    moving average, it is another configuration). An online DisCor run ran with the moving
+    average: the key is written, nothing moves."""
+    import shutil
+
+    import yaml
+
+    from conftest import cli
+    from discor_platform.analysis.migrate import migrate
+
+    results = Path(__file__).resolve().parents[1] / "results"
+    migrated = "tabular_exact/runs/cliffwalk/fqi-86bcead8/seed0"  # the oracle at alpha 0.01, mean_exponent
+    online = "gym/runs/halfcheetah"
+    record = tmp_path / "record"
+    old = record / "tabular_exact/runs/cliffwalk/fqi-8743094a/seed0"  # where it was before tau_rule
+    shutil.copytree(results / migrated, old)
+    for name in ("config.yaml", "overrides.yaml", "hydra.yaml"):  # as it was before the key existed
+        path = old / ".hydra" / name
+        text = path.read_text().replace("\n- algo.weighting.tau_rule=mean_exponent", "")
+        text = text.replace("\n    - algo.weighting.tau_rule=mean_exponent", "").replace("    tau_rule: mean_exponent\n", "")
+        path.write_text(text.replace("fqi-86bcead8", "fqi-8743094a"))
+    assert "tau_rule" not in (old / ".hydra" / "config.yaml").read_text()
+    args = yaml.safe_load((old / ".hydra" / "overrides.yaml").read_text()) + ["hydra.mode=RUN"]
+    proc = cli(args + [f"hydra.run.dir={old}"], tmp_path, check=False)
+    assert proc.returncode == 2 and "tau_rule: 'mean_exponent' -> 'moving_average'" in proc.stderr
+    discor = next((results / online).glob("discor_sac-*/seed*"))
+    shutil.copytree(discor, record / online / discor.parent.name / discor.name)
+    config = record / online / discor.parent.name / discor.name / ".hydra" / "config.yaml"
+    config.write_text(config.read_text().replace("    tau_rule: moving_average\n", ""))
+    assert migrate(record) == 2
+    assert not old.exists() and (record / migrated / "run.json").is_file()
+    assert yaml.safe_load((record / migrated / ".hydra" / "config.yaml").read_text())["algo"]["weighting"]["tau_rule"] == "mean_exponent"
+    args = yaml.safe_load((record / migrated / ".hydra" / "overrides.yaml").read_text())
+    assert args[-1] == "algo.weighting.tau_rule=mean_exponent"
+    out = cli(args + ["hydra.mode=RUN", f"hydra.run.dir={record / migrated}"], tmp_path).stdout
+    assert "already finished, nothing to do" in out
+    assert yaml.safe_load(config.read_text())["algo"]["weighting"]["tau_rule"] == "moving_average"
+    assert "tau_rule" not in (config.parent / "overrides.yaml").read_text()
+    from discor_platform.rundir import run_dir_name  # the moved run's name is its overrides' today
+    saved = yaml.safe_load((record / migrated / ".hydra" / "hydra.yaml").read_text())["hydra"]
+    assert saved["runtime"]["output_dir"].endswith("fqi-86bcead8/seed0")
+    assert Path(run_dir_name(saved["runtime"]["choices"], saved["overrides"]["task"], 0)).parent.name == "fqi-86bcead8"
+    assert migrate(record) == 0

@@ -29,6 +29,7 @@ algo:
     lr: null
     nstep_discount: power
     exact_base: uniform
+    tau_rule: moving_average
   actor_lr: 0.0003
   critic_lr: 0.0003
   alpha_lr: 0.0003

@@ -1,0 +1,6 @@
+- env.depth=8
+- algo/weighting=discor
+- seed=3
+- experiment=tabular_tree
+- threads=1
+- algo.weighting.tau_rule=mean_exponent
