@@ -24,9 +24,10 @@ for step in "$@"; do
     # the variants of rows 1, 2 (3 MDPs, entropy 0.01; DisCor and the oracle are the discor step's runs,
     # fixed tau does not use the rule): Delta_0 = |Q_0 - Q*| (12)
     true_error) run experiment=tabular_discor_variants algo/weighting=discor algo.weighting.delta_init=true_error ;;
-    # the sensitivity row at entropy 0.01: eta per FQI iteration 0.05 (0.005 per Adam step of an
-    # ~11-step fit) and 0.5, beside the default 0.005 (64)
-    eta) run experiment=tabular_exact algo/weighting=discor 'algo.weighting.tau_rate=0.05,0.5' algo.alpha=0.01 ;;
+    # the sensitivity row at entropy 0.01 on the replication's 3 MDPs: eta per FQI iteration 0.05
+    # (0.005 per Adam step of an ~11-step fit) and 0.5, beside the default 0.005 (24)
+    eta) run experiment=tabular_exact env=grid16randomobs,grid16randomsparse,cliffwalk algo/weighting=discor \
+           'algo.weighting.tau_rate=0.05,0.5' algo.alpha=0.01 ;;
     # DisCor on the replay base at entropy 0.01 (32)
     replay_base) run experiment=tabular_exact algo/weighting=discor algo.weighting.exact_base=replay algo.alpha=0.01 ;;
     # row 1's ordering without the rtol latch (up to 300 Adam steps every fit), 3 MDPs x 2 entropies (144)
