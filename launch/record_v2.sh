@@ -4,12 +4,12 @@
 # latch-off ordering, as named steps run in the order given (default: all, in this order).
 # Run from the repository root on a clean checkout; each sweep writes its runs under
 # results/runs/<preset>/ (analysis/record.py copies them into results/).
-#   bash launch/record_v2.sh discor bound tree replication true_error eta replay_base latch
+#   bash launch/record_v2.sh discor bound tree replication true_error eta replay_base latch dirty
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 run() { echo "== $(date -u +%H:%M:%S) $*"; "$PY" -m discor_platform "$@" hydra/launcher=local_parallel; }
-[ $# -gt 0 ] || set -- discor bound tree replication true_error eta replay_base latch
+[ $# -gt 0 ] || set -- discor bound tree replication true_error eta replay_base latch dirty
 for step in "$@"; do
   case $step in
     # rows 1, 2, 5, 7: DisCor and the oracle, 8 MDPs x 2 entropies x 4 seeds (128 runs)
@@ -32,6 +32,10 @@ for step in "$@"; do
     replay_base) run experiment=tabular_exact algo/weighting=discor algo.weighting.exact_base=replay algo.alpha=0.01 ;;
     # row 1's ordering without the rtol latch (up to 300 Adam steps every fit), 3 MDPs x 2 entropies (144)
     latch) run experiment=tabular_exact env=grid16randomobs,grid16randomsparse,cliffwalk algo.legacy_rtol_latch=false ;;
-    *) echo "record_v2.sh: unknown step '$step'; valid: discor bound tree replication true_error eta replay_base latch" >&2; exit 2 ;;
+    # the runs recorded from a dirty tree, re-run from a clean one: the tree's depth-6 on-policy and
+    # replay (7 of their 8 runs were dirty) and the quickstart (1 of 9)
+    dirty) run experiment=tabular_tree env.depth=6 'algo/weighting=onpolicy,replay' threads=1
+           run experiment=quickstart ;;
+    *) echo "record_v2.sh: unknown step '$step'; valid: discor bound tree replication true_error eta replay_base latch dirty" >&2; exit 2 ;;
   esac
 done

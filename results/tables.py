@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
+from typing import List
 
 import numpy as np
 import pandas as pd
@@ -32,8 +33,24 @@ def finals(exp: str, metric: str, reduce: str = "last", part: str | None = None)
     if part is None:
         return last
     pattern = rf"(?:^|, ){re.escape(part)}(?=,|$)"
-    last = last[last["label"].str.contains(pattern)]
+    key, value = part.split("=", 1)
+    # a configuration whose label omits the key (it did not vary within its env) has it in its config
+    unlabelled = ~last["label"].str.contains(rf"(?:^|, ){re.escape(key)}=")
+    run_dirs = t.groupby("config")["run_dir"].first()
+    keep = last["label"].str.contains(pattern)
+    for c in last.loc[unlabelled, "config"].unique():
+        if str(_config_value(exp, run_dirs[c], key)) == value:
+            keep |= last["config"] == c
+    last = last[keep]
     return last.assign(label=last["label"].str.replace(pattern, "", regex=True).str.lstrip(", "))
+
+
+def _config_value(exp: str, run_dir: str, key: str):
+    """algo.<key> of a run of the record (its .hydra/config.yaml)."""
+    import yaml
+
+    cfg = yaml.safe_load((HERE / exp / run_dir / ".hydra" / "config.yaml").read_text())
+    return cfg.get("algo", {}).get(key)
 
 
 def cell(values) -> str:
@@ -63,6 +80,24 @@ def per_env_table(exp: str, metric: str, order=None, mean_over_envs: bool = True
             f"**{cell(per_seed[lab])}**" + ("" if envs[lab] == f["env"].nunique() else f" ({envs[lab]} envs)")
             for lab in labels) + " |")
     return "\n".join(lines)
+
+
+def provenance() -> List[str]:
+    """Per experiment: its runs by commit (a dirty tree flagged) and by the CPU that made them."""
+    import json
+    from collections import Counter
+
+    lines = ["## Provenance: the commit and the CPU of every run", "",
+             "| experiment | runs | commits (runs) | from a dirty tree | CPU (runs) |", "|---|---|---|---|---|"]
+    for exp in sorted(p.name for p in HERE.iterdir() if (p / "runs").is_dir()):
+        infos = [json.loads(f.read_text()) for f in sorted((HERE / exp / "runs").rglob("run.json"))]
+        commits = Counter((i.get("git") or {}).get("commit", "?")[:7] for i in infos)
+        dirty = sum(bool((i.get("git") or {}).get("dirty")) for i in infos)
+        cpus = Counter(f"{i['cpu']['model']} ({i['cpu']['torch_cpu_capability']})" if i.get("cpu") else "not recorded"
+                       for i in infos)
+        lines.append(f"| {exp} | {len(infos)} | " + ", ".join(f"{c} ({n})" for c, n in sorted(commits.items()))
+                     + f" | {dirty} | " + ", ".join(f"{c}: {n}" for c, n in sorted(cpus.items())) + " |")
+    return lines + [""]
 
 
 def main() -> None:
@@ -140,6 +175,7 @@ def main() -> None:
                 for env in sorted(t["env"].unique()) for c in sorted(labels, key=labels.get)
                 if (env, c) in mean.index.droplevel("seed")]
         out += [""]
+    out += provenance()
     if (HERE / "tabular_tree" / "solve.md").is_file():
         out += ["## tabular_tree (Theorem 2.1): FQI iterations until solved", "",
                 (HERE / "tabular_tree" / "solve.md").read_text(), ""]
