@@ -1,10 +1,10 @@
 # @package _global_
 # Paper Table 1: 3-step DQN, DisCor and 3-step DisCor on Pong and Breakout at 60M frames
 # (15M agent steps), 3 seeds drawn from [10, 10000] (paper: Pong 17 / 17 / 19, Breakout
-# 37 / 175 / 47). The three variants are conf/variant/*.yaml. Runs: 2 x 3 x 3 = 18; cost as
-# experiment=atari (~100 GPU-hours in all).
-# GPU-hours are estimates from typical GPU update rates (no GPU was measured here); CPU
-# figures are measured on this 2-core machine.
+# 37 / 175 / 47). The three variants are conf/variant/*.yaml. Runs: 2 x 3 x 3 = 18; cost per run
+# as experiment=atari.
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: pong
   - override /algo: dqn

@@ -3,11 +3,11 @@
 # paper used v1 tasks with 150-step episodes, v3 has 500), 4 seeds drawn from [10, 10000]
 # (numpy default_rng(2020)), Q and policy [256, 256, 256], batch 128, 1000 random warm-up
 # steps, 1M env steps each.
-# Runs: 6 tasks x 3 algorithms x 4 seeds = 72. Cost: one run is 1M SAC updates (DisCor
-# ~1.3x): ~1.5-3 GPU-hours, so ~150 GPU-hours in all; on this 2-core CPU ~60 updates/s
-# (3 hidden layers, batch 128): ~5 h per run, ~2 weeks for the sweep.
-# GPU-hours are estimates from typical GPU update rates (no GPU was measured here); CPU
-# figures are measured on this 2-core machine.
+# Runs: 6 tasks x 3 algorithms x 4 seeds = 72. Cost: one run is 1M env steps and 1M SAC updates;
+# a DisCor-SAC update costs 1.7-2.0x a SAC update (benchmarks/README.md, discor_cost.py).
+# This preset's networks ([256] x 3, batch 128) have no CPU rate in benchmarks/README.md yet.
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: hammer
   - override /algo: sac
