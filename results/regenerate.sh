@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates every report of this record from its runs' small files, then the numbers of
-# README.md (tables.md). Run from the repository root: bash results/regenerate.sh [experiment ...]
+# README.md (tables.md, verdicts.md) and the paper figures (figures/). Run from the repository
+# root: bash results/regenerate.sh [experiment ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 exps=("$@")
-[ ${#exps[@]} -gt 0 ] || exps=(quickstart gym gym_noisy tabular_motivation tabular_tree tabular_sampled tabular_discor_variants tabular_exact)
+[ ${#exps[@]} -gt 0 ] || exps=(quickstart gym gym_noisy tabular_motivation tabular_tree tabular_sampled tabular_discor_variants tabular_exact replication)
 for e in "${exps[@]}"; do
   "$PY" -m discor_platform.report "results/$e/runs" --out "results/$e" --compress
   if [ "$e" = tabular_tree ]; then
@@ -14,3 +15,5 @@ for e in "${exps[@]}"; do
   fi
 done
 "$PY" results/tables.py > results/tables.md
+"$PY" results/verdicts.py > results/verdicts.md
+"$PY" results/paper_figures.py
