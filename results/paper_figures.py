@@ -118,6 +118,39 @@ def curve_grid(exp: str, methods: List[str], selectors: Dict[str, dict], envs: L
     save(fig, name)
 
 
+def motivation(name: str) -> None:
+    """Fig. 3 on grid16randomobs: E_k with the (256, 256) MLP and with the tabular representation."""
+    fig, axes = plt.subplots(2, 2, figsize=(6.4, 4.2), sharex=True, constrained_layout=True)
+    handles, ns = {}, set()
+    for i, e in enumerate((0.01, 0.1)):
+        for j, network in enumerate(("mlp", "tabular")):
+            ax = axes[i, j]
+            for m in ("onpolicy", "replay", "uniform"):
+                sel = {"algo.weighting.name": m, "algo.network": network, "algo.legacy_rtol_latch": True, "algo.alpha": e}
+                steps, v = curves("tabular_motivation", sel, "grid16randomobs", "value_error")
+                if not len(steps):
+                    continue
+                ns.add(v.shape[0])
+                mean, lo, hi = (10 ** x for x in t_interval(np.log10(np.maximum(v, FLOOR))))
+                line, = ax.plot(steps, mean, color=METHODS[m][1], lw=1.2)
+                ax.fill_between(steps, np.maximum(lo, FLOOR), hi, color=METHODS[m][1], alpha=0.2, lw=0)
+                handles[METHODS[m][0]] = line
+            if not ax.lines:
+                ax.text(0.5, 0.5, "not run", transform=ax.transAxes, ha="center", va="center", color="grey")
+            ax.set_yscale("log")
+            if i == 0:
+                ax.set_title({"mlp": "(256, 256) MLP", "tabular": "tabular (one-hot) representation"}[network])
+            if j == 0:
+                ax.set_ylabel(f"entropy {e}\nvalue error E_k (log scale)")
+            if i == 1:
+                ax.set_xlabel("FQI iteration k")
+    fig.suptitle("Fig. 3: exact FQI on grid16randomobs, value error")
+    legend_outside(fig, list(handles.values()), list(handles),
+                   f"n = {'/'.join(map(str, sorted(ns)))} seeds; geometric mean and 95% Student t interval of log10 "
+                   f"over seeds; values below {FLOOR:g} drawn at it")
+    save(fig, name)
+
+
 def final_bars(name: str) -> None:
     """Fig. 5: the final smoothed normalised return per MDP and over the 8, one entropy per row."""
     fig, axes = plt.subplots(2, 1, figsize=(12, 5.2), sharex=True)
@@ -218,14 +251,7 @@ def gym(name: str) -> None:
 
 
 def main() -> None:
-    curve_grid("tabular_motivation", ["onpolicy", "replay", "uniform"],
-               {m: {"algo.weighting.name": m, "algo.network": "mlp", "algo.legacy_rtol_latch": True} for m in SIX[:3]},
-               ["grid16randomobs"], "value_error", "value error E_k (log scale)", "fig3_motivation_mlp", True,
-               "Fig. 3, (256, 256) MLP on grid16randomobs: value error", entropies=(0.01,))
-    curve_grid("tabular_motivation", ["onpolicy", "replay", "uniform"],
-               {m: {"algo.weighting.name": m, "algo.network": "tabular", "algo.legacy_rtol_latch": True} for m in SIX[:3]},
-               ["grid16randomobs"], "value_error", "value error E_k (log scale)", "fig3_motivation_tabular", True,
-               "Fig. 3, tabular representation on grid16randomobs: value error")
+    motivation("fig3_motivation")
     curve_grid("tabular_exact", SIX, EXACT, MDPS, "value_error", "value error E_k (log scale)",
                "fig4_value_error", True, "Exact FQI: value error E_k per iteration (paper Figs. 4, 11, 12)")
     final_bars("fig5_final_return")
