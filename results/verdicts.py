@@ -184,7 +184,7 @@ def rows() -> List[Row]:
         for env in ("grid16smoothsparse", "grid16randomsparse"):
             r3.append(o("uniform > PER", w("uniform"), ">", w("per"), stat="mean", envs=[env]))
         r3.append(o("uniform > PER, the 6 other MDPs", w("uniform"), ">", w("per"), stat="mean",
-                    envs=[m for m in MDPS if "sparse" not in m], ours=True))
+                    envs=[m for m in MDPS if m not in ("grid16smoothsparse", "grid16randomsparse")], ours=True))
         r5 += [o("corr(d^pi, change of |Q - Q*|) < 0 for on-policy", w("onpolicy"), "<", None,
                  metric="corr_visitation_value_error_change", stat="mean"),
                o("on-policy's corr below uniform's", w("onpolicy"), "<", w("uniform"),
