@@ -119,15 +119,18 @@ class Ordering:
             return f"| {self.text} | {self.describe()} | — | — | — | not run |"
         c = censored_slower(a, b)
         self.outcome = c.outcome()
-        fmt = lambda m: "never" if not np.isfinite(m) else f"{m:.0f}"  # noqa: E731
-        return (f"| {self.text} | {self.describe()} | {fmt(c.median_a)} (n={len(a)}) | {fmt(c.median_b)} (n={len(b)}) "
-                f"| p = {c.p_slower:.3f} | {self.outcome} |")
+
+        def fmt(x):  # the median with never counted as beyond the budget, and how many solved
+            x = np.asarray(x, float)
+            med = np.median(np.minimum(x, 301))
+            return f"{'>300' if med > 300 else f'{med:.0f}'} ({np.isfinite(x).sum()}/{len(x)} solved)"
+        return f"| {self.text} | {self.describe()} | {fmt(a)} | {fmt(b)} | p = {c.p_slower:.3f} | {self.outcome} |"
 
     def describe(self) -> str:
         what = {"final": "final", "mean": "mean over iterations", "late": f"mean over k >= {K0}"}[self.stat]
         where = "mean over 8 MDPs" if len(self.envs) == 8 else ", ".join(self.envs)
         if self.op == "slower":
-            return f"iterations until normalized_return stays >= 0.9, depth {self.envs[0]}"
+            return f"iterations until normalized_return stays >= 0.9, depth {self.envs[0]}" + (" (ours)" if self.ours else "")
         return f"{self.metric}, {what}, {where}" + (" (ours)" if self.ours else "")
 
 
@@ -211,11 +214,13 @@ def rows() -> List[Row]:
     out.append(Row("5", "Section 2: on-policy data gives no corrective feedback: visitation uncorrelated with, or "
                         "opposite to, the reduction of the value error", r5))
     tree = []
-    for depth in ("6", "7", "8"):
-        for slow in ("onpolicy", "replay"):
-            tree.append(Ordering(f"{slow} slower than the oracle", "tabular_tree",
-                                 {**FQI, "algo.weighting.name": slow}, "slower",
-                                 {k: v for k, v in ORACLE.items()}, "normalized_return", "final", [depth]))
+    for oracle, ours, name in ((ORACLE, False, "the oracle"),
+                               ({**ORACLE, "algo.weighting.tau_rule": "mean_exponent"}, True,
+                                "the oracle with tau = mean exponent (the record's earlier rule)")):
+        for depth in ("6", "7", "8"):
+            for slow in ("onpolicy", "replay"):
+                tree.append(Ordering(f"{slow} slower than {name}", "tabular_tree", {**FQI, "algo.weighting.name": slow},
+                                     "slower", oracle, "normalized_return", "final", [depth], ours=ours))
     out.append(Row("6", "Theorem 2.1 (tree MDP): without corrective feedback the iterations needed grow exponentially "
                         "with depth; with the oracle's distribution they do not", tree))
     out.append(Row("7", "Theorem 3.2: Delta_k bounds |Q_k - Q*| for k >= k0 (here: coverage under d^pi_k, the mean "
