@@ -80,7 +80,8 @@ def save(fig, name: str) -> None:
 
 def curve_grid(exp: str, methods: List[str], selectors: Dict[str, dict], envs: List[str], metric: str,
                ylabel: str, name: str, log: bool, title: str, entropies=(0.01, 0.1), key: str = "env",
-               xlabel: str = "FQI iteration k") -> None:
+               xlabel: str = "FQI iteration k", share: bool = False) -> None:
+    """``share``: the metric is a fraction, its bands clipped to [0, 1]."""
     fig, axes = plt.subplots(len(entropies), len(envs), figsize=(2.0 * len(envs) + 0.6, 1.9 * len(entropies)),
                              squeeze=False, sharex=True, constrained_layout=True)
     handles, labels, ns = {}, {}, set()
@@ -97,6 +98,8 @@ def curve_grid(exp: str, methods: List[str], selectors: Dict[str, dict], envs: L
                     lo = np.maximum(lo, FLOOR)
                 else:
                     mean, lo, hi = t_interval(v)
+                    if share:
+                        lo, hi = np.clip(lo, 0, 1), np.clip(hi, 0, 1)
                 name_, colour = METHODS[m]
                 line, = ax.plot(steps, mean, color=colour, lw=1.2)
                 ax.fill_between(steps, lo, hi, color=colour, alpha=0.2, lw=0)
@@ -104,6 +107,8 @@ def curve_grid(exp: str, methods: List[str], selectors: Dict[str, dict], envs: L
                 ns.add(v.shape[0])
             if log:
                 ax.set_yscale("log")
+            if share:
+                ax.set_ylim(-0.03, 1.03)
             if i == 0:
                 ax.set_title(env)
             if j == 0:
@@ -257,7 +262,7 @@ def main() -> None:
     final_bars("fig5_final_return")
     curve_grid("tabular_exact", ["discor", "discor_bound", "discor_mean_exponent"], EXACT, MDPS, "delta_covers_frac",
                "share of d^πk where\nΔ_k ≥ |Q_k − Q*|", "delta_coverage", False,
-               "DisCor's error estimate: where Δ_k bounds the true error (Theorem 3.2)")
+               "DisCor's error estimate: where Δ_k bounds the true error (Theorem 3.2)", share=True)
     tree("tree_iterations")
     gym("fig15_gym")
 
