@@ -28,6 +28,13 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
     assert len(runs) == 1 and not skipped and runs[0].eval["return_mean"].tolist() == [0.0, 1.0]
     hydra = (dest / base / ".hydra" / "hydra.yaml").read_text()
     assert str(tmp_path) not in hydra and f"cwd: .\n" in hydra and f"output_dir: results/runs/exp/{base}" in hydra
+    # --finished leaves out a run that has not finished (a sweep stopped part-way)
+    import json
+
+    info = json.loads((run / "run.json").read_text())
+    for status, copied in (("running", 0), ("finished", 1)):
+        (run / "run.json").write_text(json.dumps({**info, "status": status}))
+        assert record(root / "results" / "runs" / "exp", tmp_path / f"only_{status}", root, finished_only=True) == copied
 
 
 def test_a_compressed_report_writes_the_tidy_table_gzipped_and_byte_identical_twice(tmp_path):

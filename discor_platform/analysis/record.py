@@ -74,11 +74,20 @@ def compact(dest: Path) -> int:
     return n
 
 
-def record(source: Path, dest: Path, root: Path) -> int:
-    """Copy every run below ``source`` to the same relative place below ``dest``."""
+def record(source: Path, dest: Path, root: Path, finished_only: bool = False) -> int:
+    """Copy every run below ``source`` (only the finished ones with ``finished_only``) to the
+    same relative place below ``dest``."""
+    import json
+
     source, root = source.resolve(), root.resolve()
     n = 0
     for run in find_run_dirs([source]):
+        if finished_only:
+            try:
+                if json.loads((run / "run.json").read_text()).get("status") != "finished":
+                    continue
+            except (OSError, ValueError):
+                continue
         target = dest / run.relative_to(source)
         for name in SMALL_FILES:
             src = run / name
@@ -101,6 +110,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--root", type=Path, default=Path.cwd(), help="the runs' working directory (default: here)")
     p.add_argument("--compact", action="store_true",
                    help="rewrite the logs of the record at SOURCE in place, as a new record writes them")
+    p.add_argument("--finished", action="store_true",
+                   help="copy only the runs whose run.json says finished (a sweep stopped part-way)")
     p.add_argument("--migrate", action="store_true",
                    help="rename, in the .hydra files of the record at SOURCE, the config keys renamed since")
     a = p.parse_args(argv)
@@ -115,7 +126,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 0
     if a.dest is None:
         p.error("the record's folder (DEST) is needed unless --compact is given")
-    print(f"discor_platform.analysis.record: {record(a.source, a.dest, a.root)} runs -> {a.dest}")
+    print(f"discor_platform.analysis.record: {record(a.source, a.dest, a.root, a.finished)} runs -> {a.dest}")
     return 0
 
 
