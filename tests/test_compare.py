@@ -44,6 +44,9 @@ def test_one_sample_and_degenerate_cases():
     same = welch([1.0, 1.0], [1.0, 1.0])  # no spread at all: the interval is the point
     assert (same.lo, same.hi) == (0.0, 0.0) and same.outcome(">") == "unresolved"
     assert welch([2.0, 2.0], [1.0, 1.0]).outcome(">") == "holds"
+    # a missing value (a seed without the metric) decides nothing, not even "not worse"
+    missing = welch([1.0, float("nan"), 1.2, 0.9], [0.0, 0.1, 0.2, 0.1])
+    assert np.isnan(missing.lo) and missing.outcome(">=") == "unresolved" and missing.outcome(">") == "unresolved"
 
 
 def test_censored_permutation_test_by_hand():

@@ -25,7 +25,8 @@ def test_run_json_records_the_run(workdir):
     flags = set(next(ln for ln in open("/proc/cpuinfo") if ln.startswith("flags")).split(":", 1)[1].split())
     assert set(cpu["isa_flags"]) == flags & {"avx2", "fma", "avx512f", "avx512_vnni", "avx512_bf16",
                                               "amx_tile", "amx_bf16", "amx_int8"}
-    assert cpu["blas"] in torch.__config__.show() and cpu["onednn"] in torch.__config__.show()
+    for key in ("blas", "onednn"):  # None where this torch build has none
+        assert cpu[key] is None or cpu[key] in torch.__config__.show()
     assert "cpu_resumed_on" not in info
     assert (run_dir / ".hydra" / "config.yaml").exists() and (run_dir / ".hydra" / "overrides.yaml").exists()
     header = (run_dir / "eval.csv").read_text().splitlines()[0]
@@ -67,3 +68,29 @@ def test_fused_discor_sac_with_a_shared_next_action_runs_and_says_so(workdir):
         assert json.loads((run_dir / "run.json").read_text())["discor_next_actions"] == "shared"
         rows = (run_dir / "train.csv").read_text().splitlines()
         assert len(rows) >= 2 and "discor_tau1" in rows[0]
+
+
+def test_run_json_names_the_cpu_of_the_first_start_and_any_other_it_resumed_on(tmp_path, monkeypatch):
+    """A resume on the same CPU kind (another core count included) adds nothing; on another kind it is
+    listed; a run recorded before the field existed is not given the resuming machine's CPU."""
+    from discor_platform.logging import metadata
+
+    cfg = type("C", (), {"experiment": "e", "seed": 0, "algo": {}})()
+    here = {"model": "A", "logical_cpus": 2, "torch_cpu_capability": "AVX2"}
+    monkeypatch.setattr(metadata, "cpu_info", lambda: dict(here))
+    info = metadata.RunInfo(tmp_path / "run.json")
+    info.start(cfg, {})
+    assert info.data["cpu"] == here and "cpu_resumed_on" not in info.data
+    monkeypatch.setattr(metadata, "cpu_info", lambda: {**here, "logical_cpus": 16})
+    info.start(cfg, {})
+    assert "cpu_resumed_on" not in info.data
+    other = {"model": "B", "logical_cpus": 2, "torch_cpu_capability": "AVX512"}
+    monkeypatch.setattr(metadata, "cpu_info", lambda: dict(other))
+    info.start(cfg, {})
+    info.start(cfg, {})
+    assert info.data["cpu"] == here and info.data["cpu_resumed_on"] == [other]
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps({"status": "stopped", "starts": 1}))
+    resumed = metadata.RunInfo(old)
+    resumed.start(cfg, {})
+    assert "cpu" not in resumed.data and resumed.data["cpu_resumed_on"] == [other]

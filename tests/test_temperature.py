@@ -69,3 +69,45 @@ def test_online_discor_refuses_the_tabular_only_rule():
     WEIGHTING_SCHEMAS["discor"].check(cfg, "exact")  # exact mode takes either
     with pytest.raises(Exception, match="moving_average"):
         cfg.tau_rule = "mean"  # not a rule: OmegaConf's Enum names the valid ones
+
+
+def test_fixed_tau_and_the_mean_exponent_rule_are_refused_together():
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS["discor"])
+    cfg.fixed_tau, cfg.tau_rule = True, "mean_exponent"
+    with pytest.raises(ConfigError, match="contradicts tau_rule=mean_exponent"):
+        WEIGHTING_SCHEMAS["discor"].check(cfg, "exact")
+
+
+@pytest.mark.parametrize("name", ["discor", "discor_oracle"])
+def test_exact_temperature_resumes_exactly_from_a_checkpointed_state(name):
+    """Five iterations straight, against two, a state_dict round trip into a fresh weighting, and
+    three more: the same weights and tau bit for bit (the moving tau is part of the state)."""
+    from conftest import FixedAgent
+    from discor_platform.weighting.exact import make_exact_weighting
+
+    mdp = build_mdp("cliffwalk")
+    rng = np.random.default_rng(4)
+    tables = [rng.normal(size=(26, 2)) for _ in range(5)]
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS[name])
+    cfg.tau_rate = 0.3
+
+    def iterate(w, agent, k):
+        agent.Q = tables[k]
+        weights = w.distribution(None).numpy()
+        fit = torch.tensor(tables[(k + 1) % 5].ravel())
+        w.observe({"q": fit[None], "target": fit + 0.1})
+        return weights, w.tau
+
+    agent = FixedAgent(tables[0], 0.95, 0.1)
+    straight = make_exact_weighting(cfg, agent, mdp, "cpu")
+    full = [iterate(straight, agent, k) for k in range(5)]
+    first = make_exact_weighting(cfg, agent, mdp, "cpu")
+    for k in range(2):
+        iterate(first, agent, k)
+    resumed = make_exact_weighting(cfg, agent, mdp, "cpu")
+    resumed.load_state_dict(first.state_dict())
+    for k in range(2, 5):
+        weights, tau = iterate(resumed, agent, k)
+        np.testing.assert_array_equal(weights, full[k][0])
+        assert tau == full[k][1]
+    assert full[4][1] != 10.0  # tau moved

@@ -28,6 +28,10 @@ class Difference:
         """'holds', 'contradicted' or 'unresolved' for a > b ('>'), a < b ('<'), or a >= b ('>='):
         a strict ordering holds when the whole interval is on its side of 0 and is contradicted
         when the whole interval is on the other side; 'a >= b' holds unless contradicted."""
+        if ordering not in (">", "<", ">=", "<="):
+            raise ValueError(f"unknown ordering {ordering!r}; valid: >, <, >=, <=")
+        if not (np.isfinite(self.lo) and np.isfinite(self.hi)):
+            return "unresolved"  # no interval (a missing value, or one seed): nothing is decided
         above, below = self.lo > 0, self.hi < 0
         if ordering == ">":
             return "holds" if above else "contradicted" if below else "unresolved"
@@ -35,28 +39,27 @@ class Difference:
             return "holds" if below else "contradicted" if above else "unresolved"
         if ordering == ">=":
             return "contradicted" if below else "holds"
-        if ordering == "<=":
-            return "contradicted" if above else "holds"
-        raise ValueError(f"unknown ordering {ordering!r}; valid: >, <, >=, <=")
+        return "contradicted" if above else "holds"  # "<="
 
     def __str__(self) -> str:
         return f"{self.diff:+.2f} [{self.lo:+.2f}, {self.hi:+.2f}]"
 
 
 def welch(a, b=None, level: float = LEVEL) -> Difference:
-    """The difference of the means of ``a`` and ``b`` (or of ``a`` and 0) and its t interval.
-    Fewer than 2 values on a side: no interval (nan bounds)."""
+    """The difference of the means of ``a`` and ``b`` (``b`` None: of ``a`` and 0) and its t
+    interval. Fewer than 2 values on a side, or a missing (non-finite) one: no interval (nan bounds),
+    which no ordering reads as holding."""
     a = np.asarray(a, float)
-    if b is None or len(b) == 0:
+    if b is None:
         n = len(a)
-        if n < 2:
+        if n < 2 or not np.isfinite(a).all():
             return Difference(float(a.mean()) if n else np.nan, np.nan, np.nan, np.nan, n, 0)
         se, df = a.std(ddof=1) / np.sqrt(n), n - 1
         diff = float(a.mean())
         n_b = 0
     else:
         b = np.asarray(b, float)
-        if len(a) < 2 or len(b) < 2:
+        if len(a) < 2 or len(b) < 2 or not (np.isfinite(a).all() and np.isfinite(b).all()):
             return Difference(float(a.mean() - b.mean()), np.nan, np.nan, np.nan, len(a), len(b))
         va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
         se = np.sqrt(va + vb)

@@ -61,26 +61,29 @@ def _added_keys(run: Path) -> Path:
             continue
         value = ran_as(key, flat)
         node[leaf] = value
-        replace_atomically(hydra / "config.yaml", OmegaConf.to_yaml(OmegaConf.create(cfg)).encode())
-        if value == str(getattr(schema, leaf)):
-            continue
-        override = f"{key}={value}"
-        overrides = OmegaConf.to_container(OmegaConf.load(hydra / "overrides.yaml")) + [override]
-        replace_atomically(hydra / "overrides.yaml", OmegaConf.to_yaml(OmegaConf.create(overrides)).encode())
-        saved = OmegaConf.load(hydra / "hydra.yaml")
-        saved.hydra.overrides.task = list(saved.hydra.overrides.task) + [override]
-        name = Path(run_dir_name(saved.hydra.runtime.choices, overrides, cfg["seed"], cfg.get("seeds", 0)))
-        saved.hydra.runtime.output_dir = str(Path(saved.hydra.runtime.output_dir).parent.parent / name.parent.name / run.name)
-        replace_atomically(hydra / "hydra.yaml", OmegaConf.to_yaml(saved).encode())
-        target = run.parent.parent / name.parent.name / run.name
-        if target != run:
-            if target.exists():
+        writes = {"config.yaml": OmegaConf.to_yaml(OmegaConf.create(cfg))}
+        target = run
+        if value != str(getattr(schema, leaf)):  # computed whole before anything is written
+            override = f"{key}={value}"
+            overrides = OmegaConf.to_container(OmegaConf.load(hydra / "overrides.yaml")) + [override]
+            saved = OmegaConf.load(hydra / "hydra.yaml")
+            saved.hydra.overrides.task = list(saved.hydra.overrides.task) + [override]
+            name = Path(run_dir_name(saved.hydra.runtime.choices, overrides, cfg["seed"], cfg.get("seeds", 0)))
+            saved.hydra.runtime.output_dir = str(Path(saved.hydra.runtime.output_dir).parent.parent
+                                                 / name.parent.name / run.name)
+            writes.update({"overrides.yaml": OmegaConf.to_yaml(OmegaConf.create(overrides)),
+                           "hydra.yaml": OmegaConf.to_yaml(saved)})
+            target = run.parent.parent / name.parent.name / run.name
+            if target != run and target.exists():
                 raise FileExistsError(f"{run} would move to {target}, which exists; migrate before adding new runs")
+        for name_, text in writes.items():
+            replace_atomically(hydra / name_, text.encode())
+        if target != run:
             target.parent.mkdir(parents=True, exist_ok=True)
             run.rename(target)
             if not any(run.parent.iterdir()):
                 run.parent.rmdir()
-            run = target
+            run, hydra = target, target / ".hydra"
     return run
 
 

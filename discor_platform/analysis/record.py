@@ -119,7 +119,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f"discor_platform.analysis.record: error: no such folder: {a.source}", file=sys.stderr)
         return 2
     if a.migrate:
-        print(f"discor_platform.analysis.record: {migrate(a.source)} runs migrated in {a.source}")
+        try:
+            print(f"discor_platform.analysis.record: {migrate(a.source)} runs migrated in {a.source}")
+        except (OSError, KeyError, ValueError) as err:  # a run moved onto an existing one, a damaged file
+            print(f"discor_platform.analysis.record: error: {err}", file=sys.stderr)
+            return 2
         return 0
     if a.compact:
         print(f"discor_platform.analysis.record: {compact(a.source)} logs compacted in {a.source}")

@@ -120,6 +120,9 @@ class DisCorConfig(WeightingConfig):
     @classmethod
     def check_temperature(cls, w) -> None:
         require(w.tau_init > 0, f"algo.weighting.tau_init must be > 0, got {w.tau_init}")
+        require(not (w.fixed_tau and w.tau_rule == "mean_exponent"),
+                "algo.weighting.fixed_tau=true keeps tau = tau_init; it contradicts tau_rule=mean_exponent "
+                "(choose one: fixed_tau=true, or tau_rule=moving_average|mean_exponent)")
         require(0.0 <= w.tau_rate <= 1.0, f"algo.weighting.tau_rate must be in [0, 1], got {w.tau_rate}")
         require(w.uniform_warmup_updates >= 0, "algo.weighting.uniform_warmup_updates must be >= 0")
         require(w.lr is None or w.lr > 0, f"algo.weighting.lr must be > 0 or null, got {w.lr}")

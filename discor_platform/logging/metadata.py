@@ -129,10 +129,13 @@ class RunInfo:
         if "next_actions" in weighting and cfg.algo.get("name") == "sac":  # which DisCor-SAC reading ran
             fields["discor_next_actions"] = str(weighting["next_actions"])
         cpu = cpu_info()
-        if first or "cpu" not in self.data:
+        kind = {k: v for k, v in cpu.items() if k != "logical_cpus"}  # the bits do not depend on the count
+        if first:
             fields["cpu"] = cpu
-        elif cpu != self.data["cpu"]:  # resumed on another CPU: its later steps have that CPU's bits
-            fields["cpu_resumed_on"] = self.data.get("cpu_resumed_on", []) + [cpu]
+        else:  # a run started before the field existed keeps not naming its first CPU
+            seen = [self.data.get("cpu")] + list(self.data.get("cpu_resumed_on", []))
+            if all(s is None or {k: v for k, v in s.items() if k != "logical_cpus"} != kind for s in seen):
+                fields["cpu_resumed_on"] = self.data.get("cpu_resumed_on", []) + [cpu]  # later steps: its bits
         if first:
             fields["start_time"] = fields["last_start"]
             fields["starts"] = 1
