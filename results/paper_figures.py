@@ -29,11 +29,13 @@ METHODS: Dict[str, Tuple[str, str]] = {  # key -> (display name, colour)
     "per": ("PER", "#CC79A7"), "discor": ("DisCor", "#D55E00"), "discor_oracle": ("DisCor (oracle)", "#0072B2"),
     "discor_bound": ("DisCor, Δ₀ from the reward bound", "#999999"),
     "discor_mean_exponent": ("DisCor, τ = mean exponent (earlier rule)", "#000000"),
+    "discor_oracle_mean_exponent": ("DisCor (oracle), τ = mean exponent (earlier rule)", "#7F3C8D"),
 }
 EXACT = {"onpolicy": w("onpolicy"), "replay": w("replay"), "uniform": w("uniform"), "per": w("per"),
          "discor": DISCOR, "discor_oracle": ORACLE,
          "discor_bound": {**DISCOR, "algo.weighting.delta_init": "reward_bound"},
-         "discor_mean_exponent": {**DISCOR, "algo.weighting.tau_rule": "mean_exponent"}}
+         "discor_mean_exponent": {**DISCOR, "algo.weighting.tau_rule": "mean_exponent"},
+         "discor_oracle_mean_exponent": {**ORACLE, "algo.weighting.tau_rule": "mean_exponent"}}
 SIX = ["onpolicy", "replay", "uniform", "per", "discor", "discor_oracle"]
 INTERVAL = "mean and 95% Student t interval over seeds"
 FLOOR = 1e-4  # value errors below it are drawn at it (log axes)
@@ -197,7 +199,8 @@ def tree(name: str) -> None:
     depths = [3, 4, 5, 6, 7, 8]
     budget = 300
     ns = set()
-    for k, m in enumerate(["onpolicy", "replay", "discor", "discor_oracle"]):
+    methods = ["onpolicy", "replay", "discor", "discor_oracle", "discor_mean_exponent", "discor_oracle_mean_exponent"]
+    for k, m in enumerate(methods):
         sel = {**FQI, "algo.weighting.name": m} if m in ("onpolicy", "replay") else EXACT[m]
         med, q1, q3, xs = [], [], [], []
         for d in depths:
@@ -210,7 +213,7 @@ def tree(name: str) -> None:
                 continue
             ns.add(len(it))
             it = np.minimum(np.array(it), budget + 1)
-            xs.append(d + (k - 1.5) * 0.08)
+            xs.append(d + (k - (len(methods) - 1) / 2) * 0.06)
             med.append(np.median(it))
             q1.append(np.percentile(it, 25))
             q3.append(np.percentile(it, 75))

@@ -16,6 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from discor_platform.analysis.collect import collect  # noqa: E402
 from discor_platform.analysis.compare import censored_slower, welch  # noqa: E402
 from discor_platform.analysis.solve import solved_at  # noqa: E402
+from discor_platform.rundir import ADDED_LATER, ran_as  # noqa: E402
 
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent
 K0 = 150  # row 7: Theorem 3.2 holds for k >= k0; the second half of the 300 iterations
@@ -46,7 +47,13 @@ def runs_of(exp: str) -> list:
 
 
 def _matches(run, selector: dict) -> bool:
-    return all(key in run.config and run.config[key] == value for key, value in selector.items())
+    """Every selected key has its value; a key added to the config after the run was made counts
+    with the value the run ran as (rundir.ADDED_LATER)."""
+    def value_of(key):
+        if key in run.config:
+            return run.config[key]
+        return ran_as(key, run.config) if key in ADDED_LATER else KeyError
+    return all(value_of(key) == value for key, value in selector.items())
 
 
 def statistic(run, metric: str, stat: str) -> float:
