@@ -150,6 +150,8 @@ class Row:
     notes: List[str] = field(default_factory=list)
 
     def verdict(self) -> str:
+        if all(o.ours for o in self.orderings):
+            return "no verdict: a sensitivity row of ours, not a claim of the paper"
         stated = [o for o in self.orderings if not o.ours and o.outcome != "not run"]
         held = [o for o in stated if o.outcome == "holds"]
         contradicted = [o for o in stated if o.outcome == "contradicted"]
@@ -205,6 +207,12 @@ def rows() -> List[Row]:
                  envs=[env], level=0.95) for env in MDPS]
     out.append(Row("1", "Tabular exact, final smoothed normalised return: oracle >= DisCor > replay, uniform, PER "
                         "> on-policy (Fig. 5, 9)", r1))
+    three = ["grid16randomobs", "grid16randomsparse", "cliffwalk"]
+    eta = _exact(0.01)
+    out.append(Row("1 (eta)", "Sensitivity of row 1 to the temperature's rate eta (per FQI iteration; the paper gives "
+                              "none for the tabular runs): DisCor against uniform on 3 MDPs",
+                   [eta(f"DisCor, eta = {rate} > uniform", {**DISCOR, "algo.weighting.tau_rate": rate}, ">",
+                        w("uniform"), envs=three, ours=True) for rate in (0.005, 0.05, 0.5)]))
     out.append(Row("2", "Value error E_k falls for DisCor and the oracle, stalls for on-policy and replay "
                         "(Fig. 4, 11, 12): final E_k lower", r2))
     out.append(Row("3", "PER is slow on the sparse-reward grids (captions of Figs. 11, 12): its normalised return, "
@@ -264,9 +272,11 @@ def replication() -> List[str]:
     out = ["## Replication on another CPU kind", "",
            f"The record's `tabular_exact` runs (recorded on a CPU that was not named) re-run by today's code on "
            f"{', '.join(cpus) or 'an unnamed CPU'} (`results/replication`); final smoothed normalised return and "
-           "final value error, entropy 0.01. *inside*: the replication's mean lies in the record's 95% t interval.", "",
-           "| MDP | distribution | metric | record (n) [95% t] | replication (n) | replication - record [Welch 95%] | |",
-           "|---|---|---|---|---|---|---|"]
+           "final value error, entropy 0.01. *consistent*: Welch's 95% interval of the difference contains 0; "
+           "*inside*: the replication's mean lies in the record's 95% t interval (a zero-width interval, every seed "
+           "at the same value, leaves any other value outside).", "",
+           "| MDP | distribution | metric | record (n) [95% t] | replication (n) | replication - record [Welch 95%] | "
+           "consistent | inside |", "|---|---|---|---|---|---|---|---|"]
     for env in ("grid16randomobs", "grid16randomsparse", "cliffwalk"):
         for m in ("uniform", "replay", "onpolicy"):
             for metric in ("normalized_return_smoothed", "value_error"):
@@ -277,8 +287,10 @@ def replication() -> List[str]:
                     continue
                 d, one = _welch(rep, rec), _welch(rec)
                 inside = one.lo <= rep.mean() <= one.hi
+                consistent = d.outcome(">") == "unresolved"
                 out.append(f"| {env} | {m} | {metric} | {rec.mean():.3f} ({len(rec)}) [{one.lo:.3f}, {one.hi:.3f}] | "
-                           f"{rep.mean():.3f} ({len(rep)}) | {d} | {'inside' if inside else 'outside'} |")
+                           f"{rep.mean():.3f} ({len(rep)}) | {d} | {'yes' if consistent else 'no'} | "
+                           f"{'inside' if inside else 'outside'} |")
     return out + [""]
 
 
