@@ -41,9 +41,13 @@ def solve_table(paths: List[Path], by: str, criterion: str) -> pd.DataFrame:
     if metric not in table:
         raise ValueError(f"no eval.csv column {metric!r}; columns: {', '.join(map(str, table.columns))}")
     value_of = {str(r.path): r.config.get(by) for r in runs}
+    # DisCor's earlier tabular temperature rule is another distribution, never pooled with the paper's
+    rule_of = {str(r.path): r.config.get("algo.weighting.tau_rule") for r in runs}
     rows = []
     for (run_dir, weighting, seed), g in table.groupby(["run_dir", "weighting", "seed"]):
         g = g.sort_values("step")
+        if rule_of[run_dir] == "mean_exponent":
+            weighting = f"{weighting} (tau_rule=mean_exponent)"
         rows.append({by: value_of[run_dir], "weighting": weighting, "seed": seed,
                      "solved_at": solved_at(g["step"].to_numpy(), pd.to_numeric(g[metric]).to_numpy(), op, eps),
                      "budget": int(g["step"].max())})
