@@ -54,6 +54,16 @@ def t_interval(values: np.ndarray, axis: int = 0) -> Tuple[np.ndarray, np.ndarra
     return mean, mean - half, mean + half
 
 
+def band(v: np.ndarray, log: bool, share: bool = False):
+    """(mean, lo, hi) over seeds: on a log axis the geometric mean and the t interval of log10 values
+    (floored at FLOOR), otherwise the t interval, clipped to [0, 1] for a share."""
+    if log:
+        mean, lo, hi = (10 ** x for x in t_interval(np.log10(np.maximum(v, FLOOR))))
+        return mean, np.maximum(lo, FLOOR), hi
+    mean, lo, hi = t_interval(v)
+    return (mean, np.clip(lo, 0, 1), np.clip(hi, 0, 1)) if share else (mean, lo, hi)
+
+
 def curves(exp: str, selector: dict, env: str, metric: str, key: str = "env") -> Tuple[np.ndarray, np.ndarray]:
     """(steps, [seeds, steps]) of ``metric`` for the runs matching ``selector`` on ``env``."""
     rows = []
@@ -95,13 +105,7 @@ def curve_grid(exp: str, methods: List[str], selectors: Dict[str, dict], envs: L
                 steps, v = curves(exp, sel, env, metric, key)
                 if not len(steps):
                     continue
-                if log:  # geometric mean and the t interval of log10 values: a band a log axis can show
-                    mean, lo, hi = (10 ** x for x in t_interval(np.log10(np.maximum(v, FLOOR))))
-                    lo = np.maximum(lo, FLOOR)
-                else:
-                    mean, lo, hi = t_interval(v)
-                    if share:
-                        lo, hi = np.clip(lo, 0, 1), np.clip(hi, 0, 1)
+                mean, lo, hi = band(v, log, share)
                 name_, colour = METHODS[m]
                 line, = ax.plot(steps, mean, color=colour, lw=1.2)
                 ax.fill_between(steps, lo, hi, color=colour, alpha=0.2, lw=0)
@@ -138,9 +142,9 @@ def motivation(name: str) -> None:
                 if not len(steps):
                     continue
                 ns.add(v.shape[0])
-                mean, lo, hi = (10 ** x for x in t_interval(np.log10(np.maximum(v, FLOOR))))
+                mean, lo, hi = band(v, log=True)
                 line, = ax.plot(steps, mean, color=METHODS[m][1], lw=1.2)
-                ax.fill_between(steps, np.maximum(lo, FLOOR), hi, color=METHODS[m][1], alpha=0.2, lw=0)
+                ax.fill_between(steps, lo, hi, color=METHODS[m][1], alpha=0.2, lw=0)
                 handles[METHODS[m][0]] = line
             if not ax.lines:
                 ax.text(0.5, 0.5, "not run", transform=ax.transAxes, ha="center", va="center", color="grey")
