@@ -14,6 +14,7 @@ from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis import dashboard, figures, panels
 from discor_platform.analysis.style import Style, x_unit
 from discor_platform.analysis.collect import collect, config_names, differences, extra_metrics, tidy_eval, tidy_train
+from discor_platform.analysis.tidy_file import write_evaluations
 
 
 def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False,
@@ -24,15 +25,7 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
     shutil.rmtree(fig_dir, ignore_errors=True)  # idempotent: figures of vanished runs go too
     out.mkdir(parents=True, exist_ok=True)
     table = tidy_eval(runs)
-    # run directories relative to the report: no machine's paths, the same file anywhere
-    # (4 significant digits: the tidy table of a large sweep stays a few MB; the runs keep full precision)
-    # compress: evaluations.csv.gz (a committed record: the table repeats its runs' logs)
-    tidy = out / ("evaluations.csv.gz" if compress else "evaluations.csv")
-    for stale in ("evaluations.csv", "evaluations.csv.gz"):
-        if out / stale != tidy:
-            (out / stale).unlink(missing_ok=True)
-    table.assign(run_dir=[os.path.relpath(p, out) for p in table["run_dir"]]).to_csv(
-        tidy, index=False, float_format="%.4g", compression={"method": "gzip", "mtime": 0} if compress else None)
+    write_evaluations(table, out, compress)
     train = tidy_train(runs)
     figs, summary_md, finals = [], "no finished evaluations yet\n", {}
     metric = agg.metric_of(table)
@@ -125,7 +118,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument("--nontrivial", type=float, default=0.0,
                    help="multi-task envs: count tasks whose mean final value exceeds this (default 0: any success)")
     p.add_argument("--compress", action="store_true",
-                   help="write the tidy table as evaluations.csv.gz (for a committed results record)")
+                   help="write the tidy table as evaluations/<env>.csv.gz (for a committed results record)")
     a = p.parse_args(argv)
     missing = [str(x) for x in a.paths if not x.exists()]
     if missing:

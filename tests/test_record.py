@@ -37,7 +37,7 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
         assert record(root / "results" / "runs" / "exp", tmp_path / f"only_{status}", root, finished_only=True) == copied
 
 
-def test_a_compressed_report_writes_the_tidy_table_gzipped_and_byte_identical_twice(tmp_path):
+def test_a_compressed_report_writes_one_gzipped_table_per_env_byte_identical_twice(tmp_path):
     import pandas as pd
 
     from discor_platform.report import report
@@ -47,7 +47,9 @@ def test_a_compressed_report_writes_the_tidy_table_gzipped_and_byte_identical_tw
     out = tmp_path / "rec"
     report([tmp_path / "runs"], out, quiet=True, compress=True)
     first = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
-    assert not (out / "evaluations.csv").exists() and len(pd.read_csv(out / "evaluations.csv.gz")) == 4
+    shards = sorted(p.name for p in (out / "evaluations").iterdir())
+    assert not (out / "evaluations.csv").exists() and shards == ["pendulum.csv.gz"], shards
+    assert len(pd.read_csv(out / "evaluations" / "pendulum.csv.gz")) == 4
     report([tmp_path / "runs"], out, quiet=True, compress=True)
     assert first == {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
 
@@ -197,3 +199,26 @@ def test_migrate_records_the_tau_rule_a_run_ran_with(tmp_path):
     assert saved["runtime"]["output_dir"].endswith("fqi-86bcead8/seed0")
     assert Path(run_dir_name(saved["runtime"]["choices"], saved["overrides"]["task"], 0)).parent.name == "fqi-86bcead8"
     assert migrate(record) == 0
+
+
+def test_the_sharded_tidy_table_reads_back_as_the_plain_one(tmp_path):
+    import pandas as pd
+
+    from discor_platform.analysis.tidy_file import read_evaluations, shard_name
+    from discor_platform.report import report
+
+    make_run(tmp_path / "runs", env="pendulum", seed=0, values=(0.0, 1.0))
+    make_run(tmp_path / "runs", env="hopper", seed=0, values=(2.0, 3.0, 5.0))
+    plain, shards = tmp_path / "plain", tmp_path / "shards"
+    report([tmp_path / "runs"], plain, quiet=True)
+    report([tmp_path / "runs"], shards, quiet=True, compress=True)
+    assert sorted(p.name for p in (shards / "evaluations").iterdir()) == ["hopper.csv.gz", "pendulum.csv.gz"]
+    key = ["env", "seed", "step"]
+    a = pd.read_csv(plain / "evaluations.csv").sort_values(key, ignore_index=True)
+    b = read_evaluations(shards).sort_values(key, ignore_index=True)
+    assert list(b["return_mean"]) == [2.0, 3.0, 5.0, 0.0, 1.0]  # hopper's three, then pendulum's two
+    pd.testing.assert_frame_equal(a, b, check_dtype=False)
+    # a plain report written over a compressed one (and back) leaves one form only
+    report([tmp_path / "runs"], shards, quiet=True)
+    assert (shards / "evaluations.csv").is_file() and not (shards / "evaluations").exists()
+    assert shard_name("ALE/Pong-v5") == "ALE_Pong-v5.csv.gz"
