@@ -1,6 +1,7 @@
 """The cost of the Monte-Carlo error check (trainer.mc_value_error): one evaluation of a
-DisCor-SAC agent on Pendulum (10 episodes of 200 steps) with and without the probe, in the same
-process, medians of repeats; the ratio is what the check adds to an evaluation.
+DisCor-SAC agent on Pendulum (10 episodes of 200 steps) with and without the check (10 episodes
+of its own, 200 + 688 steps of the stochastic policy each), in the same process, medians of
+repeats; the ratio is what the check adds to an evaluation.
 
     python benchmarks/mc_error_cost.py [--repeats 7] [--episodes 10]
 """
@@ -17,8 +18,9 @@ from omegaconf import OmegaConf
 from discor_platform.__main__ import config_dir
 from discor_platform.agents.sac import SAC
 from discor_platform.config.schema import DisCorConfig, SACConfig, register
-from discor_platform.envs import make_env, spec_of
+from discor_platform.envs import make_env, make_mc_env, spec_of, time_limit
 from discor_platform.evaluation.episodes import EpisodeEvaluator
+from discor_platform.evaluation.monte_carlo import MonteCarloCheck
 from discor_platform.lane import _mc_probe
 from discor_platform.weighting.discor import DisCor
 
@@ -38,7 +40,9 @@ def main() -> None:
     agent = SAC(OmegaConf.structured(SACConfig), spec, device)
     discor = DisCor(OmegaConf.structured(DisCorConfig), agent, device)
     plain = EpisodeEvaluator(make, spec, 0, a.episodes)
-    probed = EpisodeEvaluator(make, spec, 0, a.episodes, _mc_probe(agent, discor, device), 0.99)
+    check = MonteCarloCheck(lambda horizon: make_mc_env(env_cfg, 0, horizon), time_limit(env_cfg, spec), 0, a.episodes,
+                            _mc_probe(agent, discor, device), 0.99, device)
+    probed = EpisodeEvaluator(make, spec, 0, a.episodes, check)
     times = {"without": [], "with": []}
     for _ in range(a.repeats):
         for name, ev in (("without", plain), ("with", probed)):

@@ -16,8 +16,9 @@ from omegaconf import DictConfig, OmegaConf
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported
-from discor_platform.envs import make_env, make_train_vector, obs_dtype, prepare_env, spec_of
+from discor_platform.envs import make_env, make_mc_env, make_train_vector, obs_dtype, prepare_env, spec_of, time_limit
 from discor_platform.evaluation.episodes import EpisodeEvaluator
+from discor_platform.evaluation.monte_carlo import MonteCarloCheck
 from discor_platform.evaluation.tabular import TabularEvaluator
 from discor_platform.exact_fqi import build_exact
 from discor_platform.logging.csv_sink import CSVSink
@@ -145,8 +146,12 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
         evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
                                      cfg.env.mc_eval_episodes, eval_env, cfg.seed, *_error_probes(weighting, mdp))
     else:
-        probe = _mc_probe(agent, weighting, device) if cfg.trainer.mc_value_error else None
-        evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, probe, cfg.algo.gamma)
+        mc_check = None
+        if cfg.trainer.mc_value_error and len(spec.tasks) == 1:
+            mc_check = MonteCarloCheck(lambda horizon: make_mc_env(cfg.env, cfg.seed, horizon), time_limit(cfg.env, spec),
+                                       cfg.seed, cfg.trainer.eval_episodes, _mc_probe(agent, weighting, device),
+                                       cfg.algo.gamma, device)
+        evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, mc_check)
     checkpointer, eval_log, train_log, sinks = outputs()
     trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
                       sinks, device)

@@ -7,8 +7,8 @@ import torch
 from omegaconf import OmegaConf
 
 from discor_platform.config.schema import WEIGHTING_SCHEMAS
-from discor_platform.evaluation.error_tracking import (discounted_returns_to_go, exact_error_stats, kept_steps,
-                                                       mc_error_stats, spearman, total_variation)
+from discor_platform.evaluation.error_tracking import (discounted_returns_to_go, exact_error_stats, mc_error_stats,
+                                                       soft_returns_to_go, spearman, tail_steps, total_variation)
 from discor_platform.tabular.mdp import visitation
 from discor_platform.weighting.exact import make_exact_weighting
 
@@ -86,7 +86,14 @@ def test_discounted_return_to_go_of_an_episode_by_hand():
     g = discounted_returns_to_go(np.array([1.0, 0.0, 2.0, -1.0]), 0.5)
     # G_3 = -1; G_2 = 2 - 0.5; G_1 = 0 + 0.5 * 1.5; G_0 = 1 + 0.5 * 0.75
     np.testing.assert_allclose(g, [1.375, 0.75, 1.5, -1.0])
-    assert kept_steps(200, terminated=False) == 100 and kept_steps(7, terminated=True) == 7
+
+
+def test_soft_return_to_go_adds_the_entropy_bonus_from_the_next_step_on_by_hand():
+    # G_t = r_t + sum_{j>=1} gamma^j (r_{t+j} + b_{t+j}); G_0 = 1 + 0.5 (0 + 1) + 0.25 (2 - 1)
+    g = soft_returns_to_go(np.array([1.0, 0.0, 2.0]), np.array([5.0, 1.0, -1.0]), 0.5)
+    np.testing.assert_allclose(g, [1.75, 0.5, 2.0])
+    # gamma^H <= 1e-3: 0.5^10 = 0.00098 (0.5^9 = 0.0020); 0.99^688 = 0.000998 (0.99^687 = 0.00101)
+    assert tail_steps(0.5) == 10 and tail_steps(0.99) == 688
 
 
 def test_monte_carlo_statistics_by_hand():
@@ -104,49 +111,71 @@ def test_monte_carlo_statistics_by_hand():
     assert "mc_delta_mean" not in mc_error_stats(q, g, None)
 
 
-class _ThreeStepEnv:
-    """Rewards 1, 2, 3, then a true terminal (or a truncation), observation = the step index."""
+class _CountingEnv:
+    """Reward t + 1 at step t, observation = the step index; a true terminal after ``end``
+    steps, or a truncation at the horizon it was built with (the Monte-Carlo env)."""
 
-    def __init__(self, terminal: bool):
-        self.terminal, self.t = terminal, 0
+    def __init__(self, horizon: int, end=None, reward=None):
+        self.horizon, self.end, self.reward, self.t = horizon, end, reward, 0
 
     def reset(self, seed=None):
         self.t = 0
         return np.array([0.0]), {}
 
     def step(self, action):
+        r = float(self.t + 1) if self.reward is None else self.reward
         self.t += 1
-        done = self.t == 3
-        return np.array([float(self.t)]), float(self.t), done and self.terminal, done and not self.terminal, {}
+        terminal = self.end is not None and self.t == self.end
+        return np.array([float(self.t)]), r, terminal, self.t == self.horizon and not terminal, {}
 
     def close(self):
         pass
 
 
-class _ZeroAgent:
-    def act(self, obs, deterministic, step=0):
-        return np.zeros(len(obs), dtype=np.int64)
+class _BonusAgent:
+    """Action 0 with entropy bonus b at every step."""
+
+    def __init__(self, b: float):
+        self.b = b
+
+    def mc_policy(self, obs):
+        return np.zeros(len(obs), dtype=np.int64), np.full(len(obs), self.b)
 
 
-@pytest.mark.parametrize("terminal", [True, False])
-def test_the_evaluator_compares_q_with_the_episodes_returns_to_go(terminal):
-    from discor_platform.envs import EnvSpec
-    from discor_platform.evaluation.episodes import EpisodeEvaluator
+@pytest.mark.parametrize("end", [None, 2])
+def test_the_monte_carlo_check_runs_past_the_time_limit_and_keeps_its_first_steps(end):
+    from discor_platform.evaluation.monte_carlo import MonteCarloCheck
 
-    seen = []
+    seen, horizons = [], []
 
     def probe(obs, actions):
         seen.append(obs[:, 0].tolist())
-        n = len(obs)
-        return np.zeros((1, n)), np.full((1, n), 3.0)  # Q = 0, Delta = 3 everywhere
+        return np.zeros((1, len(obs))), np.full((1, len(obs)), 3.0)  # Q = 0, Delta = 3
 
-    spec = EnvSpec((1,), "discrete", 2, None, None, ["t"], False, 3)
-    ev = EpisodeEvaluator(lambda index=0: _ThreeStepEnv(terminal), spec, seed=0, episodes=2, probe=probe, gamma=0.5)
-    (row,) = ev.evaluate(_ZeroAgent(), 0)
-    assert seen == [[0.0, 1.0, 2.0]] * 2  # Q is asked at the states the actions were taken in
-    # G = (1 + 0.5 * 2 + 0.25 * 3, 2 + 0.5 * 3, 3) = (2.75, 3.5, 3); a truncated episode keeps 2 steps
-    g = [2.75, 3.5, 3.0] if terminal else [2.75, 3.5]
+    def make(horizon):
+        horizons.append(horizon)
+        return _CountingEnv(horizon, end)
+
+    gamma, b = 0.5, 1.0
+    check = MonteCarloCheck(make, time_limit=3, seed=0, episodes=2, probe=probe, gamma=gamma)
+    row = check.run(_BonusAgent(b), step=0)
+    assert horizons == [3 + 10]  # T + H, H = 10 for gamma 0.5
+    rewards = [1.0, 2.0] if end else [float(t + 1) for t in range(13)]
+    # by the definition, summed term by term: G_t = r_t + sum_{j>=1} gamma^j (r_{t+j} + b)
+    g = [rewards[t] + sum(gamma ** j * (rewards[t + j] + b) for j in range(1, len(rewards) - t))
+         for t in range(len(rewards))][:3]
+    assert seen == [[0.0, 1.0] if end else [0.0, 1.0, 2.0]] * 2  # Q at the states the actions were taken in
     assert row["mc_return_to_go_mean"] == pytest.approx(np.mean(g))
     assert row["mc_q_abs_error"] == pytest.approx(np.mean(g))
-    assert row["mc_delta_mean"] == pytest.approx(3.0)
-    assert row["mc_delta_covers_frac"] == pytest.approx(2 / 3 if terminal else 1 / 2)
+    assert row["mc_delta_covers_frac"] == pytest.approx(np.mean(np.array(g) <= 3.0))
+
+
+def test_the_kept_pairs_miss_at_most_a_thousandth_of_the_infinite_return():
+    from discor_platform.evaluation.monte_carlo import MonteCarloCheck
+
+    # reward 1 forever, no bonus: Q = 1 / (1 - gamma) = 10 at every (s, a)
+    check = MonteCarloCheck(lambda h: _CountingEnv(h, reward=1.0), time_limit=5, seed=0, episodes=1,
+                            probe=lambda o, a: (np.full((1, len(o)), 10.0), None), gamma=0.9)
+    row = check.run(_BonusAgent(0.0), step=0)
+    assert 10 * (1 - 1e-3) <= row["mc_return_to_go_mean"] < 10
+    assert row["mc_q_abs_error"] <= 10 * 1e-3

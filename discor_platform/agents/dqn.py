@@ -102,6 +102,21 @@ class DQN(fused.Fusable):
         return torch.where(explore, random, greedy).cpu().numpy()
 
     @torch.no_grad()
+    def mc_policy(self, obs: np.ndarray):
+        """(action, bonus) for observations [n, *obs_shape]: the policy whose value Q estimates
+        (the Monte-Carlo check): greedy with no bonus (Q*), or Boltzmann at the soft temperature T
+        with -T log pi(a|s) (the soft value T logsumexp(Q / T) the target bootstraps from)."""
+        obs = np.asarray(obs)
+        obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=self.device)
+        q = self.q(obs_t).double()
+        if self.temperature > 0:
+            log_pi = torch.log_softmax(q / self.temperature, dim=-1)
+            action = torch.distributions.Categorical(logits=log_pi).sample()
+            bonus = -self.temperature * log_pi.gather(-1, action.unsqueeze(-1)).squeeze(-1)
+            return action.cpu().numpy(), bonus.cpu().numpy()
+        return q.argmax(-1).cpu().numpy(), np.zeros(len(obs))
+
+    @torch.no_grad()
     def q_table(self, features: np.ndarray, target: bool = False) -> np.ndarray:
         """Q(s, .) (or Qbar) for every state of a tabular MDP, from its feature matrix."""
         net = self.q_target if target else self.q

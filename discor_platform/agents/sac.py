@@ -154,6 +154,15 @@ class SAC(F.Fusable):
         # a ~ pi(.|s): sample()'s draw, without the log-density acting does not use
         return torch.tanh(self.actor.draw(mean, log_std)).cpu().numpy()
 
+    @torch.no_grad()
+    def mc_policy(self, obs: np.ndarray):
+        """(a ~ pi(.|s), -alpha log pi(a|s)) for observations [n, *obs_shape]: the policy whose
+        soft value the critics estimate, and its entropy bonus (the Monte-Carlo check)."""
+        obs_t = self._flat_obs(torch.as_tensor(obs, dtype=torch.float32, device=self.device))
+        action, log_prob = self.actor.sample(obs_t)
+        alpha, _ = self._alpha(obs_t)
+        return action.cpu().numpy(), (-alpha * log_prob).double().cpu().numpy()
+
     def _policy_forward_eager(self, obs):
         with self.compute():
             return self.actor.sample(obs)

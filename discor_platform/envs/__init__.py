@@ -69,6 +69,26 @@ def make_env(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     return env
 
 
+def time_limit(cfg, spec: EnvSpec) -> int:
+    """The step limit of an evaluation episode: the env's own, or its suite's (Atari: 27000
+    agent steps, the ALE's frame limit); 0 when it has none."""
+    return spec.max_episode_steps or int(getattr(_suite(cfg), "TIME_LIMIT", 0))
+
+
+def make_mc_env(cfg, seed: int, horizon: int) -> gym.Env:
+    """The Monte-Carlo check's env: an evaluation env whose episodes may run ``horizon`` steps
+    (past the time limit: the critics bootstrap through it), with the reward the critics train
+    on: clipped where training clips it; no reward noise (zero-mean: the same expected target)."""
+    from omegaconf import OmegaConf
+
+    env = make_env(OmegaConf.merge(cfg, {"max_episode_steps": int(horizon)}), seed, train=False)
+    if cfg.get("clip_reward", False):
+        from discor_platform.envs.wrappers import ClipReward
+
+        env = ClipReward(env)
+    return env
+
+
 def spec_of(cfg, env: gym.Env) -> EnvSpec:
     space = env.action_space
     if isinstance(space, gym.spaces.Box):

@@ -19,6 +19,7 @@ import numpy as np
 from discor_platform.config.errors import ConfigError, require_choice, require_module
 
 HAS_SUCCESS = False
+TIME_LIMIT = 27_000  # agent steps (108k frames at frame_skip 4), Dopamine's limit
 
 
 def game_names() -> List[str]:
@@ -43,7 +44,7 @@ class ALEGame(gym.Env):
     def __init__(self, cfg):
         import ale_py
 
-        max_steps = cfg.max_episode_steps or 27_000
+        max_steps = cfg.max_episode_steps or TIME_LIMIT
         self._vec = ale_py.AtariVectorEnv(
             cfg.game, 1, repeat_action_probability=float(cfg.sticky_actions), frameskip=int(cfg.frame_skip),
             stack_num=int(cfg.frame_stack), img_height=84, img_width=84, grayscale=True, maxpool=True,

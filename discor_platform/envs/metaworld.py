@@ -53,4 +53,16 @@ def make(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     import metaworld  # noqa: F401  (registers the Meta-World/* ids)
 
     env = gym.make(cfg.id, env_name=cfg.task, seed=seed, max_episode_steps=cfg.max_episode_steps)
+    if cfg.max_episode_steps and cfg.max_episode_steps > env.unwrapped.max_path_length:
+        _extend_horizon(env, int(cfg.max_episode_steps))
     return SeededGoals(env)
+
+
+def _extend_horizon(env: gym.Env, steps: int) -> None:
+    """Meta-World truncates at its own horizon (500) with a TimeLimit inside its wrappers and
+    raises past it: a longer limit asked for (the Monte-Carlo check's) is the one that holds."""
+    env.unwrapped.max_path_length = steps
+    while isinstance(env, gym.Wrapper):
+        if isinstance(env, gym.wrappers.TimeLimit):
+            env._max_episode_steps = max(env._max_episode_steps, steps)
+        env = env.env

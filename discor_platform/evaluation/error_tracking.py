@@ -7,9 +7,10 @@ Exact (tabular MDPs, where Q* is known), per evaluation of Q_k with pi_k = Boltz
   delta_spearman      Spearman rank correlation of Delta_k with |Q_k - Q*| over every (s, a)
   weights_tv_oracle   (exact DisCor) 1/2 sum |w - w_oracle|: DisCor's next weights against the
                       oracle's (Delta := |Q_k - Q*|) on the same Q_k and base distribution
-Monte Carlo (any env), over the (s, a) of the evaluation episodes, with G the discounted
-return-to-go of the episode from (s, a) (true terminals end it; a truncated episode keeps
-only its first half, whose missing tail weighs at most gamma^(T/2)):
+Monte Carlo (any single-task online env; evaluation/monte_carlo.py runs the episodes), over
+the (s, a) of episodes of the policy whose value the critics estimate (SAC: a ~ pi, soft;
+DQN: greedy), continued past the time limit so the pairs kept miss at most gamma^H <= 1e-3 of
+their tail, with G the return the critic's target sums (soft_returns_to_go):
   mc_return_to_go_mean, mc_q_abs_error (mean |Q - G|), and with an error model
   mc_delta_mean, mc_delta_covers_frac (fraction Delta >= |Q - G|), mc_delta_spearman.
 With several critics (SAC's twins) each critic is compared with its own error model and the
@@ -54,9 +55,17 @@ def discounted_returns_to_go(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
-def kept_steps(length: int, terminated: bool) -> int:
-    """How many leading steps of an episode have a trustworthy return-to-go (see above)."""
-    return length if terminated else (length + 1) // 2
+def soft_returns_to_go(rewards: np.ndarray, bonus: np.ndarray, gamma: float) -> np.ndarray:
+    """G_t = r_t + sum_{j >= 1} gamma^j (r_{t+j} + b_{t+j}): the fixed point of y = r + gamma (Q(s', a') + b'),
+    the entropy bonus b = -alpha log pi(a|s) from the next step on (SAC's soft Q; b = 0: the plain return)."""
+    bonus = np.asarray(bonus, np.float64)
+    return discounted_returns_to_go(np.asarray(rewards, np.float64) + bonus, gamma) - bonus
+
+
+def tail_steps(gamma: float, tail_weight: float = 1e-3) -> int:
+    """H, the fewest steps with gamma^H <= tail_weight: an episode run H steps past a pair misses at
+    most tail_weight of the pair's discounted weight beyond them."""
+    return 0 if gamma <= 0 else int(np.ceil(np.log(tail_weight) / np.log(gamma)))
 
 
 def mc_error_stats(q: np.ndarray, returns: np.ndarray, delta: np.ndarray | None) -> dict:
