@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from discor_platform.agents import make_agent
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.validate import device_replay_unsupported
+from discor_platform.device import resolve as resolve_device, set_cublas_config
 from discor_platform.envs import make_env, make_mc_env, make_train_vector, obs_dtype, prepare_env, spec_of, time_limit
 from discor_platform.evaluation.episodes import EpisodeEvaluator
 from discor_platform.evaluation.monte_carlo import MonteCarloCheck
@@ -33,12 +34,6 @@ from discor_platform.trainer import Trainer
 from discor_platform.weighting import make_weighting
 
 
-def _device(name: str) -> torch.device:
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(str(name))
-
-
 def _seed_everything(cfg, n_threads: int) -> None:
     random.seed(cfg.seed)
     np.random.seed(cfg.seed % 2**32)
@@ -50,6 +45,7 @@ def _seed_everything(cfg, n_threads: int) -> None:
 
 def set_determinism(deterministic: bool, compiled: bool = False) -> None:
     """torch's deterministic algorithms (config ``deterministic``), as every run sets them."""
+    set_cublas_config(deterministic)  # before any cuBLAS call of the run
     if compiled or "torch._inductor.config" in sys.modules:
         torch.use_deterministic_algorithms(deterministic)  # Inductor's kernels follow the flag too
     else:
@@ -117,7 +113,7 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
                wandb_reinit=None) -> Lane:
     _seed_everything(cfg, n_threads)  # before the networks: a run's initialisation is a function of its seed
     info.update(torch_threads=torch.get_num_threads())
-    device = _device(cfg.device)
+    device = resolve_device(cfg.device)
     outputs = lambda: _outputs(cfg, run_dir, info, choices, wandb_reinit)  # noqa: E731
     if cfg.trainer.source == "exact":
         loop, closers = build_exact(cfg, run_dir, device, outputs)

@@ -15,6 +15,7 @@ from discor_platform import run_lock, rundir, threads
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.errors import ConfigError
 from discor_platform.config.validate import validate
+from discor_platform.device import check_in_job
 from discor_platform.fused_trainer import FusedTrainer, SeedView
 from discor_platform.lane import build_lane
 from discor_platform.lifecycle import check_run_dir, open_run_dir, record_outcome
@@ -24,6 +25,7 @@ from discor_platform.rundir import seed_dirs, seed_list
 def run(cfg: DictConfig, hydra_cfg) -> str:
     """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
     validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
+    check_in_job(str(cfg.device), bool(cfg.deterministic))
     runs = _runs(cfg, hydra_cfg)
     plan = _plan(runs)  # refusals and finished runs leave no lock file
     if plan is None:

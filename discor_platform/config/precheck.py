@@ -6,6 +6,7 @@ import dataclasses
 import importlib.util
 import os
 import re
+import sys
 from pathlib import Path
 from typing import Iterable, List
 
@@ -19,6 +20,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 
 from discor_platform.config.errors import ConfigError, suggest, unknown_key
 from discor_platform.config.validate import validate
+from discor_platform.device import check_in_job
 
 # Composing the search path costs little; validating a product of sweeps could not.
 _MAX_COMPOSITIONS = 64
@@ -135,9 +137,7 @@ def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
         if key in HYDRA_GROUPS:
             _require_options(key, value.split(","), group_options(key), null_ok=False)
         if key == "hydra/launcher":
-            launcher = Path(config_dir) / "hydra" / "launcher" / f"{value}.yaml"
-            slurm = value == "slurm" or (launcher.is_file() and "discor_slurm" in launcher.read_text())
-            if slurm and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
+            if _is_slurm(value, config_dir) and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
                 raise ConfigError(f"hydra/launcher={value} needs the slurm extra, which is not installed: "
                                   'pip install -e ".[slurm]"')
         elif key in ("hydra.run.dir", "hydra.sweep.dir") and value:
@@ -178,15 +178,58 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
         mode = [o for o in overrides if o.lstrip("+~").startswith("hydra.mode=")]
+        devices = set()
         for i, combo in enumerate(_compositions(parsed)):
             try:
                 cfg = compose("config", overrides=searchpath + combo)
             except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
                 raise ConfigError(_one_line(err)) from None
             validate(cfg)
+            devices.add(str(cfg.device))
             if i == 0 and OmegaConf.is_list(cfg.seeds):
                 _check_seed_sweep(parsed, compose("config", overrides=searchpath + combo + mode,
                                                   return_hydra_config=True), multirun)
+            if i == 0 and _slurm_launcher(overrides, config_dir):
+                hydra_overrides = [o for o in overrides if o.lstrip("+~").startswith("hydra")]
+                launcher = compose("config", overrides=searchpath + combo + hydra_overrides,
+                                   return_hydra_config=True).hydra.launcher
+        if _slurm_launcher(overrides, config_dir):
+            check_slurm_devices(devices, launcher)
+        else:  # the jobs run on this machine: its CUDA decides, before Hydra writes anything
+            for device in devices:
+                check_in_job(device, False)
+
+
+def _is_slurm(launcher_option: str, config_dir: str) -> bool:
+    """hydra/launcher=slurm, or a site's copy of it (conf/hydra/launcher/<name>.yaml on discor_slurm)."""
+    launcher = Path(config_dir) / "hydra" / "launcher" / f"{launcher_option}.yaml"
+    return launcher_option == "slurm" or (launcher.is_file() and "discor_slurm" in launcher.read_text())
+
+
+def _slurm_launcher(overrides: List[str], config_dir: str) -> bool:
+    chosen = [o.lstrip("+~").partition("=")[2] for o in overrides if o.lstrip("+~").startswith("hydra/launcher=")]
+    return bool(chosen) and _is_slurm(chosen[-1], config_dir)
+
+
+def requested_gpus(launcher) -> int:
+    """GPUs per job that a submitit SLURM launcher's settings ask for (gpus_per_node, gpus_per_task, a gres)."""
+    extra = launcher.get("additional_parameters") or {}
+    gres = str(extra.get("gres", ""))
+    from_gres = int(gres.rsplit(":", 1)[-1]) if "gpu" in gres and gres.rsplit(":", 1)[-1].isdigit() else \
+        (1 if "gpu" in gres else 0)
+    return max(int(launcher.get("gpus_per_node") or 0), int(launcher.get("gpus_per_task") or 0), from_gres)
+
+
+def check_slurm_devices(devices, launcher) -> None:
+    """CUDA is checked in each job (a login node may have no GPU); here, whether the jobs get one."""
+    if requested_gpus(launcher) > 0:
+        return
+    if "cuda" in devices:
+        raise ConfigError("device=cuda but the SLURM jobs ask for no GPU (hydra.launcher.gpus_per_node=0); "
+                          "set hydra.launcher.gpus_per_node=1, or device=cpu")
+    if "auto" in devices:
+        print("discor_platform: device=auto with hydra.launcher.gpus_per_node=0: the jobs get no GPU and train on "
+              "the CPU (hydra.launcher.gpus_per_node=1 for a GPU)", file=sys.stderr)
 
 
 def _check_seed_sweep(parsed, cfg, multirun: bool) -> None:

@@ -136,10 +136,10 @@ def check_compatible(cfg: DictConfig) -> None:
             f"algo={algo} needs a {' or '.join(allowed)} action space but env={env.name} is "
             f"{env.action_type}; algorithms for {env.action_type} actions: {', '.join(fits) or 'none yet'}"
         )
-    if cfg.device == "cuda":
-        import torch
+    # CUDA itself is checked in the process that trains (device.check_in_job): a sweep's login node may have none
+    from discor_platform.device import check_cublas_config
 
-        _require(torch.cuda.is_available(), "device=cuda but no CUDA device is visible; valid choices here: cpu, auto")
+    check_cublas_config(bool(cfg.deterministic), str(cfg.device))
     check_sources(cfg)
     check_seeds(cfg)
     check_replay_device(cfg)
