@@ -31,10 +31,10 @@ for step in "$@"; do
     # DisCor on the replay base at entropy 0.01 (32)
     replay_base) run experiment=tabular_exact algo/weighting=discor algo.weighting.exact_base=replay algo.alpha=0.01 ;;
     # row 1's ordering without the rtol latch (up to 300 Adam steps every fit): uniform, DisCor and the
-    # oracle on 3 MDPs x 2 entropies (72; a run takes ~150-270 s here against ~25 s latched, so the
-    # other three distributions, another ~2 h on 2 cores, are left out)
+    # oracle on 3 MDPs at entropy 0.01 (36; a run takes ~150-270 s here against ~25 s latched, so entropy
+    # 0.1 and the other three distributions, another ~3 h on 2 cores, are left out)
     latch) run experiment=tabular_exact env=grid16randomobs,grid16randomsparse,cliffwalk \
-             'algo/weighting=uniform,discor,discor_oracle' algo.legacy_rtol_latch=false ;;
+             'algo/weighting=uniform,discor,discor_oracle' algo.alpha=0.01 algo.legacy_rtol_latch=false ;;
     # the runs recorded from a dirty tree, re-run from a clean one: the tree's depth-6 on-policy and
     # replay (7 of their 8 runs were dirty) and the quickstart (1 of 9)
     dirty) run experiment=tabular_tree env.depth=6 'algo/weighting=onpolicy,replay' threads=1

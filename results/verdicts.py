@@ -95,12 +95,13 @@ class Ordering:
     envs: List[str]
     ours: bool = False   # a diagnostic ordering the paper does not state: not part of the verdict
     level: float = 0.0   # 'bound': the level the interval must clear
+    exp_b: Optional[str] = None  # B's runs from another experiment (default: exp)
 
     def judge(self):
         if self.op == "slower":
             return self._judge_censored()
         va = per_seed(self.exp, self.a, self.metric, self.stat, self.envs)
-        vb = per_seed(self.exp, self.b, self.metric, self.stat, self.envs) if self.b is not None else None
+        vb = per_seed(self.exp_b or self.exp, self.b, self.metric, self.stat, self.envs) if self.b is not None else None
         if len(va) == 0 or (vb is not None and len(vb) == 0):
             self.outcome = "not run"
             return "| " + self.text + " | " + self.describe() + " | — | — | — | not run |"
@@ -213,6 +214,23 @@ def rows() -> List[Row]:
                               "none for the tabular runs): DisCor against uniform on 3 MDPs",
                    [eta(f"DisCor, eta = {rate} > uniform", {**DISCOR, "algo.weighting.tau_rate": rate}, ">",
                         w("uniform"), envs=three, ours=True) for rate in (0.005, 0.05, 0.5)]))
+    # the rtol latch off (every fit runs until its own rtol or 300 steps), on the subset it was run on
+    unlatched = {"algo.legacy_rtol_latch": False, "algo.network": "mlp"}
+    off = lambda sel: {**sel, **unlatched}  # noqa: E731
+    latch = []
+    for e in (0.01,):
+        def lo(text, a, op, b, exp_b=None, e=e):
+            return Ordering(f"{text} (entropy {e})", "tabular_latch_off", {**a, "algo.alpha": e}, op,
+                            {**b, "algo.alpha": e}, "normalized_return_smoothed", "final", three, ours=True, exp_b=exp_b)
+        latch += [lo("latch off: oracle >= DisCor", off(ORACLE), ">=", off(DISCOR)),
+                  lo("latch off: DisCor > uniform", off(DISCOR), ">", off(w("uniform"))),
+                  lo("latch off: oracle > uniform", off(ORACLE), ">", off(w("uniform"))),
+                  lo("uniform: latch off > latched", off(w("uniform")), ">", w("uniform"), exp_b="tabular_exact"),
+                  lo("DisCor: latch off > latched", off(DISCOR), ">", DISCOR, exp_b="tabular_exact"),
+                  lo("oracle: latch off > latched", off(ORACLE), ">", ORACLE, exp_b="tabular_exact")]
+    out.append(Row("1 (latch off)", "Sensitivity of row 1 to Fu et al.'s rtol latch (on in every other row, as in "
+                                    "their code): with it off each fit runs to its own rtol or 300 Adam steps; uniform, "
+                                    "DisCor and the oracle on 3 MDPs at entropy 0.01", latch))
     out.append(Row("2", "Value error E_k falls for DisCor and the oracle, stalls for on-policy and replay "
                         "(Fig. 4, 11, 12): final E_k lower", r2))
     out.append(Row("3", "PER is slow on the sparse-reward grids (captions of Figs. 11, 12): its normalised return, "
@@ -254,7 +272,8 @@ def rows() -> List[Row]:
                    [gym("gym_noisy", "noisy: DisCor-SAC > SAC", "discor", ">", "uniform"),
                     gym("gym_noisy", "noisy: DisCor-SAC > PER-SAC", "discor", ">", "per"),
                     gym("gym", "clean: DisCor-SAC >= SAC", "discor", ">=", "uniform"),
-                    Ordering("Delta >= |Q - G| (Monte Carlo), noisy", "gym_noisy", {"algo.weighting.name": "discor"},
+                    Ordering("Delta >= |Q - G| (Monte Carlo, the earlier check: the deterministic policy's "
+                             "returns, truncated tails), noisy", "gym_noisy", {"algo.weighting.name": "discor"},
                              "bound", None, "mc_delta_covers_frac", "final", ["halfcheetah"], ours=True, level=0.95)],
                    as_stated="100k of the paper's 1M environment steps (10%, under the rule's 25%), HalfCheetah only"))
     return out
