@@ -5,7 +5,6 @@ train.csv rows, evaluation, checkpoints of the whole state with every RNG, stop 
 one step is (``advance``), what starts a fresh run (``start``) and what state it adds."""
 from __future__ import annotations
 
-import random
 import signal
 import sys
 import time
@@ -16,6 +15,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from discor_platform import rng_state
 from discor_platform.sweep_parent import watch_if_sweep_worker
 from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
 
@@ -121,19 +121,13 @@ class Loop:
 
     # ---- checkpoint state --------------------------------------------------------------
     def state_dict(self) -> dict:
-        legacy = np.random.get_state()
         return {
             "step": self.step,
             "updates": self.updates,
             "agent": self.agent.state_dict(),
             "weighting": self.weighting.state_dict(),
             "evaluator": self.evaluator.state_dict(),
-            "rng": {
-                "trainer": self.rng.bit_generator.state,
-                "python": random.getstate(),
-                "numpy_legacy": (legacy[0], torch.from_numpy(legacy[1].copy()), *legacy[2:]),
-                "torch": torch.get_rng_state(),
-            },
+            "rng": rng_state.capture(self.rng, self.device),
             **self.parts_state(),
             "episodes_finished": [list(map(float, e)) for e in self._episodes],
             "metrics": {k: torch.stack(v) for k, v in self._metrics.items()},
@@ -146,13 +140,8 @@ class Loop:
         self.evaluator.load_state_dict(state["evaluator"])
         self.load_parts_state(state)
         self._episodes = [tuple(e) for e in state["episodes_finished"]]
-        self._metrics = defaultdict(list, {k: list(v.unbind(0)) for k, v in state["metrics"].items()})
-        rng = state["rng"]
-        self.rng.bit_generator.state = rng["trainer"]
-        random.setstate(rng["python"])
-        leg = rng["numpy_legacy"]
-        np.random.set_state((leg[0], leg[1].numpy(), *leg[2:]))
-        torch.set_rng_state(rng["torch"])
+        self._metrics = defaultdict(list, rng_state.metrics_on(state["metrics"], self.device))
+        rng_state.restore(state["rng"], self.rng, self.device, int(self.cfg.seed))
 
     def checkpoint(self) -> None:
         self.checkpointer.save(self.step, self.state_dict())

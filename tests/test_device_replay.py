@@ -279,3 +279,55 @@ def test_frame_replay_checkpoints_load_across_host_and_device():
     from_host.load_state_dict(host.state_dict())  # and the device one a host run's
     for key, v in from_host.get(idx).items():
         assert torch.equal(v, plain.get(idx.numpy(), CPU)[key]), key
+
+
+def test_device_draws_sum_no_floats_so_cuda_deterministic_mode_can_run_them(monkeypatch):
+    """CUDA's deterministic mode refuses a floating-point cumsum (no deterministic kernel): the
+    draw's prefix sums are exact int64 sums, the same leaves as the sum tree's."""
+    host, dev = _per_pair(capacity=100)
+    for per in (host, dev):
+        per.on_add(np.arange(70))
+    td = np.random.default_rng(6).exponential(size=(2, 70)) * 1e3
+    _observe(host, np.arange(70), td)
+    _observe(dev, torch.as_tensor(np.arange(70)), td)
+    cumsum = torch.cumsum
+
+    def integer_only(x, *a, **kw):
+        if x.is_floating_point():
+            raise RuntimeError("cumsum_cuda_kernel does not have a deterministic implementation")
+        return cumsum(x, *a, **kw)
+
+    monkeypatch.setattr(torch, "cumsum", integer_only)
+    _, replay = _pair(capacity=100)
+    state = replay.generator.get_state()
+    drawn = dev.sample(replay, 32, None, 0)
+    u = torch.rand(32, generator=torch.Generator().set_state(state), dtype=torch.float64).numpy()
+    assert drawn.tolist() == np.minimum(host.tree.find(host.tree.total * (np.arange(32) + u) / 32), 69).tolist()
+    q = dev.fixed_point()
+    assert q.dtype == torch.int64 and int(q.sum()) < 2 ** 61 and int(q.min()) > 0
+    # the fixed point keeps the priorities' ratios to ~2^-50 of the total
+    np.testing.assert_allclose(q.double().numpy() / float(q.sum()), host.tree.leaves(70) / host.tree.total, rtol=1e-9)
+
+
+def test_a_resumed_frame_mirror_copies_in_chunks_and_equals_the_host(monkeypatch):
+    """Resuming mirrors every frame: in chunks of MIRROR_CHUNK, not one copy of all of them
+    (7.5 GB of host and 7.5 GB of device scratch per seed for a 1M-frame Atari replay)."""
+    from discor_platform.replay import device_frames
+
+    host, _ = _frame_pair(seed=3)
+    monkeypatch.setattr(device_frames, "MIRROR_CHUNK", 7)
+    sizes, as_tensor = [], torch.as_tensor
+
+    def spy(x, *a, **kw):
+        if kw.get("device") is not None and isinstance(x, np.ndarray):
+            sizes.append(len(x))
+        return as_tensor(x, *a, **kw)
+
+    resumed = DeviceFrameReplay(FrameReplay(60, (FK, FH, FH), (), np.int64, 0.5), CPU, seed=5)
+    monkeypatch.setattr(torch, "as_tensor", spy)
+    resumed.load_state_dict(host.state_dict())
+    monkeypatch.setattr(torch, "as_tensor", as_tensor)
+    assert sizes and max(sizes) <= 7 < host.n_frames  # every copy a chunk, never the whole ring
+    idx = torch.arange(host.size)
+    for key, v in resumed.get(idx).items():
+        assert torch.equal(v, host.get(idx.numpy(), CPU)[key]), key

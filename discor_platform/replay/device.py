@@ -85,7 +85,8 @@ class DeviceReplay:
         return {k: v.index_select(0, idx) for k, v in self.data.items()}
 
     def state_dict(self) -> dict:
-        return dict(self.host.state_dict(), device_generator=self.generator.get_state())
+        return dict(self.host.state_dict(), device_generator=self.generator.get_state(),
+                    device_generator_kind=self.device.type)
 
     def _mirror_all(self) -> None:
         """Mirror every stored row (after the host buffer was loaded)."""
@@ -94,5 +95,7 @@ class DeviceReplay:
     def load_state_dict(self, state: dict) -> None:
         self.host.load_state_dict(state)
         self._mirror_all()
-        if "device_generator" in state:  # absent in a checkpoint of a run without the mirror
+        # absent in a checkpoint of a run without the mirror; another device kind's generator
+        # state does not fit this one (rng_state.py: the resume continues, not bit for bit)
+        if "device_generator" in state and state.get("device_generator_kind", self.device.type) == self.device.type:
             self.generator.set_state(state["device_generator"])

@@ -19,6 +19,8 @@ import torch
 from discor_platform.replay.device import DeviceReplay, zeros_like_host
 from discor_platform.replay.frames import _ZERO, FrameReplay
 
+MIRROR_CHUNK = 16384  # frames (or rows) per host-to-device copy: ~115 MB of 84x84 frames
+
 
 class DeviceFrameReplay(DeviceReplay):
     def __init__(self, host: FrameReplay, device: torch.device, seed: int):
@@ -33,15 +35,19 @@ class DeviceFrameReplay(DeviceReplay):
     def _mirror(self, idx: np.ndarray) -> None:
         h = self.host
         first = max(self.mirrored_frames, h.next_frame - h.n_frames)  # older ids: slots since rewritten
-        if h.next_frame > first:
-            slots = np.arange(first, h.next_frame) % h.n_frames
+        # In chunks: a resume mirrors every frame (7.5 GB for 1M), and one fancy-indexed copy
+        # would make that much host and device scratch on top of the buffers.
+        for start in range(first, h.next_frame, MIRROR_CHUNK):
+            slots = np.arange(start, min(start + MIRROR_CHUNK, h.next_frame)) % h.n_frames
             at = torch.as_tensor(slots, device=self.device)
             self.frames[at] = torch.as_tensor(h.frames[slots], device=self.device)
             self.owner[at] = torch.as_tensor(h.owner[slots], device=self.device)
         self.mirrored_frames = h.next_frame
-        rows = torch.as_tensor(idx, device=self.device)
-        for k, v in self.data.items():
-            v[rows] = torch.as_tensor(getattr(h, k)[idx], device=self.device)
+        for start in range(0, len(idx), MIRROR_CHUNK):
+            part = idx[start:start + MIRROR_CHUNK]
+            rows = torch.as_tensor(part, device=self.device)
+            for k, v in self.data.items():
+                v[rows] = torch.as_tensor(getattr(h, k)[part], device=self.device)
 
     def _stacks(self, ids: torch.Tensor) -> torch.Tensor:
         n = self.host.n_frames

@@ -2,8 +2,11 @@
 the same distribution as ``PER`` (weighting/per.py) with nothing copied to the host per
 learning step. Instead of a sum tree, a draw takes the prefix sums of the priorities
 (one cumsum, O(N) but a single kernel on a GPU) and finds each stratified mass by binary
-search: leaf i with prefix(<i) <= mass < prefix(<=i), as SumTree.find. The checkpoint
-format is PER's, so either class reads the other's state."""
+search: leaf i with prefix(<i) <= mass < prefix(<=i), as SumTree.find. The prefix sums are
+of the priorities in fixed point (int64, the total below 2^61): integer sums are exact in
+any order, so the draw is the same on every device and under torch's deterministic mode,
+which has no deterministic floating-point cumsum on CUDA. The checkpoint format is PER's, so
+either class reads the other's state."""
 from __future__ import annotations
 
 from typing import Dict
@@ -42,11 +45,18 @@ class DevicePER(PER):
         """Stratified: one draw from each of batch_size equal slices of the total mass; the
         uniforms come from the replay's device generator (``rng`` is the host's, unused)."""
         self.beta = self.beta_at(step)
-        prefix = torch.cumsum(self.priority[: self.size], 0)
+        prefix = torch.cumsum(self.fixed_point(), 0)
         u = torch.rand(batch_size, generator=replay.generator, device=self.device, dtype=torch.float64)
-        mass = prefix[-1] * (torch.arange(batch_size, device=self.device) + u) / batch_size
+        mass = (prefix[-1].double() * (torch.arange(batch_size, device=self.device) + u) / batch_size).long()
         # As with the tree, rounding can push a top draw past the last leaf: it takes that leaf.
         return torch.searchsorted(prefix, mass, right=True).clamp_max(self.size - 1)
+
+    def fixed_point(self) -> torch.Tensor:
+        """The priorities as int64 multiples of 2^-e, e chosen on the device (no host sync) so that
+        size * max_priority < 2^61; rounded up, so no positive priority becomes 0."""
+        p = self.priority[: self.size]
+        scale = torch.exp2(torch.floor(61.0 - torch.log2(self.max_priority * self.size)))
+        return torch.ceil(p * scale).long()
 
     def importance_weights(self, idx: torch.Tensor) -> torch.Tensor:
         prob = self.priority[idx] / self.priority[: self.size].sum()

@@ -1,0 +1,57 @@
+"""Every random stream of a run, as a checkpoint holds it: the trainer's numpy generator,
+Python's and numpy's global ones, torch's CPU generator and, on a CUDA learner, the device's
+generator (SAC's action noise, epsilon-greedy and DisCor's next actions draw from it there).
+
+Resuming on another device kind (a GPU checkpoint with device=cpu, or a CPU one with
+device=cuda) keeps every host stream; the device stream cannot carry over (CUDA's Philox
+state is not the CPU's Mersenne Twister), so it starts from the run's seed and the resumed
+run is a correct continuation, not the bit-identical one."""
+from __future__ import annotations
+
+import random
+import sys
+
+import numpy as np
+import torch
+
+CUDA_KEY = "torch_cuda"
+
+
+def capture(trainer_rng: np.random.Generator, device: torch.device) -> dict:
+    legacy = np.random.get_state()
+    state = {
+        "trainer": trainer_rng.bit_generator.state,
+        "python": random.getstate(),
+        "numpy_legacy": (legacy[0], torch.from_numpy(legacy[1].copy()), *legacy[2:]),
+        "torch": torch.get_rng_state(),
+    }
+    if device.type == "cuda":
+        state[CUDA_KEY] = torch.cuda.get_rng_state(device)
+    return state
+
+
+def restore(state: dict, trainer_rng: np.random.Generator, device: torch.device, seed: int = 0) -> bool:
+    """Load every stream; returns whether the device's carried over (False: another device kind)."""
+    trainer_rng.bit_generator.state = state["trainer"]
+    random.setstate(state["python"])
+    leg = state["numpy_legacy"]
+    np.random.set_state((leg[0], leg[1].numpy(), *leg[2:]))
+    torch.set_rng_state(state["torch"])
+    saved_cuda = CUDA_KEY in state
+    if device.type == "cuda":
+        if saved_cuda:
+            torch.cuda.set_rng_state(state[CUDA_KEY], device)
+        else:
+            torch.cuda.manual_seed(int(seed))
+    if saved_cuda != (device.type == "cuda"):
+        print(f"discor_platform: resumed a {'CUDA' if saved_cuda else 'CPU'} checkpoint on {device.type}: the host "
+              "random streams carry over, the device's restarts from the seed (a correct continuation, not the "
+              "bit-identical one)", file=sys.stderr)
+        return False
+    return True
+
+
+def metrics_on(saved: dict, device: torch.device) -> dict:
+    """A checkpoint's pending metric window (loaded on the CPU) on the learner's device, where
+    the resumed run's new metrics are: the window is stacked with them."""
+    return {k: [t.to(device) for t in v.unbind(0)] for k, v in saved.items()}

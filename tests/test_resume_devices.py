@@ -1,0 +1,72 @@
+"""Resume on a CUDA learner, caught on CPU: the checkpoint holds the device's random stream and
+puts it back; a checkpoint of another device kind resumes (host streams kept, the device's
+restarted and said so); the pending metric window comes back on the learner's device."""
+import numpy as np
+import pytest
+import torch
+
+from discor_platform import rng_state
+
+
+class _FakeCuda:
+    """torch.cuda's RNG functions as a machine with a GPU has them."""
+
+    def __init__(self, monkeypatch):
+        self.state, self.set_calls, self.seeds = torch.arange(16, dtype=torch.uint8), [], []
+        monkeypatch.setattr(torch.cuda, "get_rng_state", lambda device=None: self.state.clone())
+        monkeypatch.setattr(torch.cuda, "set_rng_state", lambda s, device=None: self.set_calls.append(s.clone()))
+        monkeypatch.setattr(torch.cuda, "manual_seed", lambda seed: self.seeds.append(seed))
+
+
+CUDA, CPU = torch.device("cuda"), torch.device("cpu")
+
+
+def test_a_cuda_checkpoint_holds_the_device_stream_and_restores_it(monkeypatch):
+    fake = _FakeCuda(monkeypatch)
+    rng = np.random.default_rng(5)
+    state = rng_state.capture(rng, CUDA)
+    assert torch.equal(state["torch_cuda"], torch.arange(16, dtype=torch.uint8))
+    after = rng.random()
+    assert rng_state.restore(state, rng, CUDA, seed=7) is True
+    assert len(fake.set_calls) == 1 and torch.equal(fake.set_calls[0], state["torch_cuda"]) and not fake.seeds
+    assert rng.random() == after  # the host streams too
+
+
+def test_a_checkpoint_of_another_device_kind_resumes_and_says_the_device_stream_restarts(monkeypatch, capsys):
+    fake = _FakeCuda(monkeypatch)
+    cpu_state = rng_state.capture(np.random.default_rng(0), CPU)
+    assert "torch_cuda" not in cpu_state
+    assert rng_state.restore(cpu_state, np.random.default_rng(1), CUDA, seed=7) is False
+    assert fake.seeds == [7] and not fake.set_calls  # the CUDA stream starts from the seed
+    assert "resumed a CPU checkpoint on cuda" in capsys.readouterr().err
+    gpu_state = rng_state.capture(np.random.default_rng(0), CUDA)
+    torch.manual_seed(3)
+    expected = torch.rand(2)
+    torch.manual_seed(3)
+    gpu_state["torch"] = torch.get_rng_state()
+    assert rng_state.restore(gpu_state, np.random.default_rng(1), CPU) is False
+    assert torch.equal(torch.rand(2), expected)  # the CPU stream of the GPU run carries over
+    assert "resumed a CUDA checkpoint on cpu" in capsys.readouterr().err
+
+
+def test_the_pending_metric_window_comes_back_on_the_learners_device():
+    saved = {"critic_loss": torch.stack([torch.tensor(1.0), torch.tensor(2.0)])}  # as torch.load(map_location="cpu")
+    window = rng_state.metrics_on(saved, torch.device("meta"))
+    assert [t.device.type for t in window["critic_loss"]] == ["meta", "meta"]
+    torch.stack(window["critic_loss"] + [torch.empty((), device="meta")])  # with the resumed run's new metrics
+    with pytest.raises(RuntimeError):  # what the window on the CPU gave: the first log after a GPU resume failed
+        torch.stack(list(saved["critic_loss"].unbind(0)) + [torch.empty((), device="meta")])
+
+
+def test_a_device_replay_resumes_from_another_device_kinds_generator_state():
+    from discor_platform.replay.device import DeviceReplay
+    from discor_platform.replay.ring import ReplayBuffer
+
+    dev = DeviceReplay(ReplayBuffer(50, (3,), (2,)), CPU, seed=1)
+    obs = np.zeros((10, 3), np.float32)
+    dev.add(obs, np.zeros((10, 2)), np.zeros(10), obs, np.zeros(10), np.full(10, 0.99))
+    state = dict(dev.state_dict(), device_generator=torch.zeros(16, dtype=torch.uint8), device_generator_kind="cuda")
+    fresh = DeviceReplay(ReplayBuffer(50, (3,), (2,)), CPU, seed=1)
+    fresh.load_state_dict(state)  # a CUDA generator's 16 bytes do not fit a CPU generator: kept fresh, no error
+    assert torch.equal(fresh.data["obs"], dev.data["obs"])
+    assert torch.equal(fresh.generator.get_state(), torch.Generator().manual_seed(1).get_state())
