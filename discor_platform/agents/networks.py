@@ -13,6 +13,8 @@ def full_precision(layer: nn.Module, x: torch.Tensor) -> torch.Tensor:
     """An output layer (Q values, policy mean and scale, errors) in fp32 even under a bf16
     autocast: the hidden layers' matmuls are where the time goes, and Q values of several
     hundred would lose whole units to bf16's 8-bit mantissa."""
+    if not torch.amp.is_autocast_available(x.device.type):  # e.g. "meta" (the device-mismatch test)
+        return layer(x.float())
     with torch.autocast(x.device.type, enabled=False):
         return layer(x.float())
 
