@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 exps=("$@")
-[ ${#exps[@]} -gt 0 ] || exps=(quickstart gym gym_noisy tabular_motivation tabular_tree tabular_sampled tabular_discor_variants tabular_exact replication)
+[ ${#exps[@]} -gt 0 ] || exps=(quickstart gym gym_noisy tabular_motivation tabular_tree tabular_sampled tabular_discor_variants tabular_exact tabular_latch_off replication)
 for e in "${exps[@]}"; do
   "$PY" -m discor_platform.report "results/$e/runs" --out "results/$e" --compress
   if [ "$e" = tabular_tree ]; then
