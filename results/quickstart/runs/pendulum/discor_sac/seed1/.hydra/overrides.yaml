@@ -1,4 +1,3 @@
 - algo=discor_sac
 - seed=1
 - experiment=quickstart
-- threads=1

@@ -4,32 +4,34 @@ device: cpu
 replay_device: auto
 precision: fp32
 compile: false
-threads: 1
+threads: 0
 deterministic: true
 experiment: quickstart
 algo:
   name: sac
   gamma: 0.99
-  batch_size: 256
   hidden_sizes:
   - 128
   - 128
-  replay_size: 1000000
-  n_step: 1
-  task_balanced: false
-  frame_slack: 0.0625
   weighting:
     name: discor
     tau_init: 10.0
     tau_rate: 0.005
     fixed_tau: false
+    tau_rule: moving_average
     use_online_error_model: false
     uniform_warmup_updates: 0
     output: linear
     lr: null
     nstep_discount: power
     exact_base: uniform
-    tau_rule: moving_average
+    delta_init: zero
+    next_actions: independent
+  batch_size: 256
+  replay_size: 1000000
+  n_step: 1
+  task_balanced: false
+  frame_slack: 0.0625
   actor_lr: 0.0003
   critic_lr: 0.0003
   alpha_lr: 0.0003

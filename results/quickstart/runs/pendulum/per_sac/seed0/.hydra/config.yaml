@@ -4,20 +4,15 @@ device: cpu
 replay_device: auto
 precision: fp32
 compile: false
-threads: 1
+threads: 0
 deterministic: true
 experiment: quickstart
 algo:
   name: sac
   gamma: 0.99
-  batch_size: 256
   hidden_sizes:
   - 128
   - 128
-  replay_size: 1000000
-  n_step: 1
-  task_balanced: false
-  frame_slack: 0.0625
   weighting:
     name: per
     alpha: 0.6
@@ -26,6 +21,11 @@ algo:
     beta_anneal_steps: null
     eps: 1.0e-06
     critic_reduce: mean
+  batch_size: 256
+  replay_size: 1000000
+  n_step: 1
+  task_balanced: false
+  frame_slack: 0.0625
   actor_lr: 0.0003
   critic_lr: 0.0003
   alpha_lr: 0.0003

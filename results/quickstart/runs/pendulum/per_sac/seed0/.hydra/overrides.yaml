@@ -1,4 +1,3 @@
 - algo=per_sac
 - seed=0
 - experiment=quickstart
-- threads=1

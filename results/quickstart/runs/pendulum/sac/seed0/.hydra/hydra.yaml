@@ -6,7 +6,7 @@ hydra:
     subdir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed},${seeds}}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
+    n_jobs: 2
     backend: loky
     prefer: processes
     require: null
@@ -121,7 +121,6 @@ hydra:
   overrides:
     hydra:
     - hydra/launcher=local_parallel
-    - hydra.launcher.n_jobs=1
     task:
     - algo=sac
     - seed=0
@@ -161,6 +160,8 @@ hydra:
       env: pendulum
       algo: sac
       algo/weighting: uniform
+      protocol/smoke_replay@_global_: none_default
+      protocol/smoke_batch@_global_: quickstart_default
       hydra/env: default
       hydra/callbacks: null
       hydra/job_logging: stdout

@@ -1,4 +1,3 @@
 - algo=sac
 - seed=1
 - experiment=quickstart
-- threads=1

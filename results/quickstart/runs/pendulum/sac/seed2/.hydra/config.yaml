@@ -4,22 +4,22 @@ device: cpu
 replay_device: auto
 precision: fp32
 compile: false
-threads: 1
+threads: 0
 deterministic: true
 experiment: quickstart
 algo:
   name: sac
   gamma: 0.99
-  batch_size: 256
   hidden_sizes:
   - 128
   - 128
+  weighting:
+    name: uniform
+  batch_size: 256
   replay_size: 1000000
   n_step: 1
   task_balanced: false
   frame_slack: 0.0625
-  weighting:
-    name: uniform
   actor_lr: 0.0003
   critic_lr: 0.0003
   alpha_lr: 0.0003

@@ -6,7 +6,7 @@ hydra:
     subdir: ${discor_run_dir:${hydra:runtime.choices},${hydra:overrides.task},${seed},${seeds}}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
+    n_jobs: 2
     backend: loky
     prefer: processes
     require: null
@@ -121,16 +121,14 @@ hydra:
   overrides:
     hydra:
     - hydra/launcher=local_parallel
-    - hydra.launcher.n_jobs=1
     task:
     - algo=sac
     - seed=2
     - experiment=quickstart
-    - threads=1
   job:
     name: __main__
     chdir: false
-    override_dirname: algo=sac,experiment=quickstart,seed=2,threads=1
+    override_dirname: algo=sac,experiment=quickstart,seed=2
     id: __main___2
     num: 2
     config_name: config
@@ -162,6 +160,8 @@ hydra:
       env: pendulum
       algo: sac
       algo/weighting: uniform
+      protocol/smoke_replay@_global_: none_default
+      protocol/smoke_batch@_global_: quickstart_default
       hydra/env: default
       hydra/callbacks: null
       hydra/job_logging: stdout

@@ -1,4 +1,3 @@
 - algo=sac
 - seed=2
 - experiment=quickstart
-- threads=1
