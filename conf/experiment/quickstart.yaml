@@ -1,6 +1,6 @@
 # @package _global_
 # The README's first command: SAC trained with uniform replay, PER and DisCor on Pendulum,
-# 3 seeds each (9 runs of 6000 env steps, about 5 minutes on 2 CPU cores), then the report:
+# 3 seeds each (9 runs of 6000 env steps, 14 minutes on 2 AMD EPYC cores), then the report:
 # results/sweeps/<time>/report/index.html. Pick single runs with e.g. algo=sac seed=0.
 defaults:
   - override /env: pendulum
