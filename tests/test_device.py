@@ -59,11 +59,13 @@ def test_a_wrong_workspace_is_refused_by_the_cli_before_anything_is_written(work
 
 
 def _precheck(overrides):
-    from discor_platform.__main__ import config_dir
+    """The pre-check as main() runs it: after the schema and the SLURM launcher are registered."""
+    from discor_platform.__main__ import _register_slurm_launcher, config_dir
     from discor_platform.config.precheck import precheck
     from discor_platform.config.schema import register
 
     register()
+    _register_slurm_launcher()
     precheck(overrides, config_dir(), multirun=True)
 
 
