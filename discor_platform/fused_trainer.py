@@ -105,6 +105,7 @@ class FusedTrainer:
         self._act()
         for t in lanes:
             t.collect()
+        lanes[0].replay.flush()  # device replays: one copy of every seed's rows (one shared staging)
         if any(t.step != lanes[0].step for t in lanes):  # the same envs and settings: cannot happen
             raise RuntimeError(f"seeds out of step: {[t.step for t in lanes]}")
         self._learn(prev)

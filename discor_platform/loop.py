@@ -35,6 +35,14 @@ class RunInterrupted(Exception):
 HEARTBEAT_S = 30.0
 
 
+def window(values: List[torch.Tensor]) -> torch.Tensor:
+    """A metric's values since the last log row, stacked where its newest value is: a resumed
+    window's first values come from the checkpoint on the CPU, the new ones from the learner's
+    device (or the host: PER's host-side metrics beside a GPU learner)."""
+    where = values[-1].device
+    return torch.stack([v.to(where) for v in values])
+
+
 def _due(prev: int, now: int, every: int) -> bool:
     return now // every > prev // every
 
@@ -106,7 +114,7 @@ class Loop:
     def _log_train(self, elapsed: float, steps: int, updates: int, to_sinks: bool = True) -> None:
         row = {"step": self.step, "updates": self.updates}
         for k, vals in self._metrics.items():
-            row[k] = float(torch.stack(vals).float().mean())
+            row[k] = float(window(vals).float().mean())
         if self._episodes:
             ep = np.array(self._episodes, dtype=float)
             row.update(train_return_mean=ep[:, 0].mean(), train_clean_return_mean=ep[:, 1].mean(),
@@ -140,7 +148,7 @@ class Loop:
         self.evaluator.load_state_dict(state["evaluator"])
         self.load_parts_state(state)
         self._episodes = [tuple(e) for e in state["episodes_finished"]]
-        self._metrics = defaultdict(list, rng_state.metrics_on(state["metrics"], self.device))
+        self._metrics = defaultdict(list, {k: list(v.unbind(0)) for k, v in state["metrics"].items()})
         rng_state.restore(state["rng"], self.rng, self.device, int(self.cfg.seed))
 
     def checkpoint(self) -> None:

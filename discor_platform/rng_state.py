@@ -49,9 +49,3 @@ def restore(state: dict, trainer_rng: np.random.Generator, device: torch.device,
               "bit-identical one)", file=sys.stderr)
         return False
     return True
-
-
-def metrics_on(saved: dict, device: torch.device) -> dict:
-    """A checkpoint's pending metric window (loaded on the CPU) on the learner's device, where
-    the resumed run's new metrics are: the window is stacked with them."""
-    return {k: [t.to(device) for t in v.unbind(0)] for k, v in saved.items()}

@@ -17,6 +17,8 @@ from discor_platform.config.errors import ConfigError
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
 from discor_platform.fused_trainer import FusedTrainer, SeedView
+from discor_platform.replay import staging
+from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import build_lane
 from discor_platform.lifecycle import check_run_dir, open_run_dir, record_outcome
 from discor_platform.rundir import seed_dirs, seed_list
@@ -117,6 +119,8 @@ def _fuse(trainers) -> FusedTrainer:
     weightings = [t.weighting for t in trainers]
     fuse = getattr(type(weightings[0]), "fuse", None)
     weighting = fuse(weightings, agent) if fuse else None
+    if isinstance(trainers[0].replay, DeviceReplay):
+        staging.share([t.replay for t in trainers])  # one copy per env step for all seeds
     for k, t in enumerate(trainers):
         t.agent = SeedView(agent, k, agents[k])
         if weighting is not None:

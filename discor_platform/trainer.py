@@ -26,6 +26,7 @@ class Trainer(Loop):
     def advance(self) -> None:
         prev = self.step
         self.collect()
+        self.replay.flush()  # a device replay's one copy of this env step's rows
         self._learn(prev)
 
     def collect(self) -> None:

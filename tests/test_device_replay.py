@@ -117,7 +117,8 @@ def test_device_priorities_and_importance_weights_equal_the_sum_tree():
     for per in (host, dev):
         per.on_add(np.arange(40, 48))  # new transitions at the running max
         per.beta = 0.6
-    np.testing.assert_allclose(dev.priority[:48].numpy(), host.tree.leaves(48), rtol=1e-12)
+    # read through the checkpoint: the new rows' priorities reach the device with the rows' copy
+    np.testing.assert_allclose(dev.state_dict()["leaves"].numpy(), host.tree.leaves(48), rtol=1e-12)
     q = np.array([0, 7, 44, 12])
     np.testing.assert_allclose(dev.importance_weights(torch.as_tensor(q)).numpy(), host.importance_weights(q),
                                rtol=1e-10)
@@ -146,6 +147,7 @@ def test_device_draws_find_the_same_leaves_as_the_sum_tree():
 def test_device_draws_follow_the_priorities():
     _, dev = _per_pair(capacity=16)
     dev.on_add(np.arange(10))
+    dev.flush()  # the staged max priorities written first, so the ones set below stay
     p = np.arange(1, 11, dtype=float)
     dev.priority[:10] = torch.as_tensor(p)
     _, replay = _pair()
@@ -195,6 +197,7 @@ def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatc
     t.source.start()
     while t.step <= cfg.trainer.warmup_steps + 5:
         t.collect()
+    t.replay.flush()  # as Trainer.advance does before the learning steps
 
     def host_read(*a, **k):
         raise AssertionError("a learning step read a tensor back to the host")
@@ -310,24 +313,25 @@ def test_device_draws_sum_no_floats_so_cuda_deterministic_mode_can_run_them(monk
 
 
 def test_a_resumed_frame_mirror_copies_in_chunks_and_equals_the_host(monkeypatch):
-    """Resuming mirrors every frame: in chunks of MIRROR_CHUNK, not one copy of all of them
-    (7.5 GB of host and 7.5 GB of device scratch per seed for a 1M-frame Atari replay)."""
-    from discor_platform.replay import device_frames
+    """Resuming mirrors every frame: in copies of MIRROR_CHUNK frames or rows at most, not one
+    copy of all of them (7.5 GB of host and 7.5 GB of device scratch per seed for a 1M-frame
+    Atari replay)."""
+    from discor_platform.replay import device
+    from discor_platform.replay.staging import Staging
 
     host, _ = _frame_pair(seed=3)
-    monkeypatch.setattr(device_frames, "MIRROR_CHUNK", 7)
-    sizes, as_tensor = [], torch.as_tensor
+    monkeypatch.setattr(device, "MIRROR_CHUNK", 7)
+    sizes, flush = [], Staging.flush
 
-    def spy(x, *a, **kw):
-        if kw.get("device") is not None and isinstance(x, np.ndarray):
-            sizes.append(len(x))
-        return as_tensor(x, *a, **kw)
+    def spy(self):
+        sizes.append(self.rows)
+        return flush(self)
 
     resumed = DeviceFrameReplay(FrameReplay(60, (FK, FH, FH), (), np.int64, 0.5), CPU, seed=5)
-    monkeypatch.setattr(torch, "as_tensor", spy)
+    monkeypatch.setattr(Staging, "flush", spy)
     resumed.load_state_dict(host.state_dict())
-    monkeypatch.setattr(torch, "as_tensor", as_tensor)
-    assert sizes and max(sizes) <= 7 < host.n_frames  # every copy a chunk, never the whole ring
+    monkeypatch.setattr(Staging, "flush", flush)
+    assert sizes and max(sizes) <= 7 < host.n_frames and sum(sizes) >= host.size  # every copy a chunk
     idx = torch.arange(host.size)
     for key, v in resumed.get(idx).items():
         assert torch.equal(v, host.get(idx.numpy(), CPU)[key]), key

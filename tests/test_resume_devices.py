@@ -1,6 +1,6 @@
 """Resume on a CUDA learner, caught on CPU: the checkpoint holds the device's random stream and
 puts it back; a checkpoint of another device kind resumes (host streams kept, the device's
-restarted and said so); the pending metric window comes back on the learner's device."""
+restarted and said so); the pending metric window is stacked with the new metrics."""
 import numpy as np
 import pytest
 import torch
@@ -49,13 +49,15 @@ def test_a_checkpoint_of_another_device_kind_resumes_and_says_the_device_stream_
     assert "resumed a CUDA checkpoint on cpu" in capsys.readouterr().err
 
 
-def test_the_pending_metric_window_comes_back_on_the_learners_device():
-    saved = {"critic_loss": torch.stack([torch.tensor(1.0), torch.tensor(2.0)])}  # as torch.load(map_location="cpu")
-    window = rng_state.metrics_on(saved, torch.device("meta"))
-    assert [t.device.type for t in window["critic_loss"]] == ["meta", "meta"]
-    torch.stack(window["critic_loss"] + [torch.empty((), device="meta")])  # with the resumed run's new metrics
-    with pytest.raises(RuntimeError):  # what the window on the CPU gave: the first log after a GPU resume failed
-        torch.stack(list(saved["critic_loss"].unbind(0)) + [torch.empty((), device="meta")])
+def test_the_pending_metric_window_is_stacked_with_the_resumed_runs_metrics_wherever_they_are():
+    from discor_platform.loop import window
+
+    saved = torch.stack([torch.tensor(1.0), torch.tensor(2.0)])  # as torch.load(map_location="cpu")
+    resumed = list(saved.unbind(0))
+    assert window(resumed + [torch.empty((), device="meta")]).device.type == "meta"  # a GPU learner's metric
+    assert window(resumed + [torch.tensor(3.0)]).tolist() == [1.0, 2.0, 3.0]  # a host-side one (PER's beside a GPU)
+    with pytest.raises(RuntimeError):  # what stacking as saved gave: the first log after a GPU resume failed
+        torch.stack(resumed + [torch.empty((), device="meta")])
 
 
 def test_a_device_replay_resumes_from_another_device_kinds_generator_state():

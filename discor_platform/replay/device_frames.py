@@ -1,7 +1,8 @@
 """Atari's frame replay (replay/frames.py) mirrored on the learner's device: each distinct
 frame is copied to the device once, when it is first stored, with the transitions' frame
 ids; a learning step then draws its indices, looks up the frame slots and assembles the
-[B, K, 84, 84] stacks on the device. The host FrameReplay still deduplicates frames (its
+[B, K, 84, 84] stacks on the device. New frames and rows go in the env step's one copy
+(replay/staging.py). The host FrameReplay still deduplicates frames (its
 content index) and is the one checkpointed, so checkpoints are the same with or without
 the mirror and load into either.
 
@@ -19,8 +20,6 @@ import torch
 from discor_platform.replay.device import DeviceReplay, zeros_like_host
 from discor_platform.replay.frames import _ZERO, FrameReplay
 
-MIRROR_CHUNK = 16384  # frames (or rows) per host-to-device copy: ~115 MB of 84x84 frames
-
 
 class DeviceFrameReplay(DeviceReplay):
     def __init__(self, host: FrameReplay, device: torch.device, seed: int):
@@ -33,21 +32,26 @@ class DeviceFrameReplay(DeviceReplay):
         self.stale = torch.zeros((), dtype=torch.bool, device=self.device)
 
     def _mirror(self, idx: np.ndarray) -> None:
-        h = self.host
+        h, chunk = self.host, self.flush_rows
         first = max(self.mirrored_frames, h.next_frame - h.n_frames)  # older ids: slots since rewritten
-        # In chunks: a resume mirrors every frame (7.5 GB for 1M), and one fancy-indexed copy
+        # In chunks: a resume mirrors every frame (7.5 GB for 1M), and one copy of them all
         # would make that much host and device scratch on top of the buffers.
-        for start in range(first, h.next_frame, MIRROR_CHUNK):
-            slots = np.arange(start, min(start + MIRROR_CHUNK, h.next_frame)) % h.n_frames
-            at = torch.as_tensor(slots, device=self.device)
-            self.frames[at] = torch.as_tensor(h.frames[slots], device=self.device)
-            self.owner[at] = torch.as_tensor(h.owner[slots], device=self.device)
+        for start in range(first, h.next_frame, chunk):
+            slots = np.arange(start, min(start + chunk, h.next_frame)) % h.n_frames
+            self.staging.put(self._scatter_frames, [slots, h.frames[slots], h.owner[slots]], len(slots), chunk)
         self.mirrored_frames = h.next_frame
-        for start in range(0, len(idx), MIRROR_CHUNK):
-            part = idx[start:start + MIRROR_CHUNK]
-            rows = torch.as_tensor(part, device=self.device)
-            for k, v in self.data.items():
-                v[rows] = torch.as_tensor(getattr(h, k)[part], device=self.device)
+        for start in range(0, len(idx), chunk):
+            part = np.asarray(idx[start:start + chunk], np.int64)
+            self.staging.put(self._scatter_rows, [part, *(getattr(h, k)[part] for k in self.data)], len(part), chunk)
+
+    def _scatter_frames(self, arrays) -> None:
+        slots, frames, owner = arrays
+        self.frames[slots], self.owner[slots] = frames, owner
+
+    def _scatter_rows(self, arrays) -> None:
+        rows, *fields = arrays
+        for v, a in zip(self.data.values(), fields):
+            v[rows] = a
 
     def _stacks(self, ids: torch.Tensor) -> torch.Tensor:
         n = self.host.n_frames
@@ -56,6 +60,7 @@ class DeviceFrameReplay(DeviceReplay):
         return self.frames[slots]  # [B, K, H, W]
 
     def get(self, idx, device: torch.device = None) -> Dict[str, torch.Tensor]:
+        self.flush()
         idx = torch.as_tensor(idx, device=self.device)
         rows = {k: v.index_select(0, idx) for k, v in self.data.items()}
         obs, next_obs = self._stacks(rows.pop("obs_ids")), self._stacks(rows.pop("next_ids"))
@@ -73,3 +78,4 @@ class DeviceFrameReplay(DeviceReplay):
     def _mirror_all(self) -> None:
         self.mirrored_frames = 0
         self._mirror(np.arange(self.host.size))
+        self.flush()

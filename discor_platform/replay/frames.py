@@ -57,6 +57,8 @@ class FrameReplay:
     def sample_uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return rng.integers(0, self.size, size=n)
 
+    flush = ReplayBuffer.flush
+
     # ---- frames --------------------------------------------------------------------------
     def _slot(self, ids: np.ndarray) -> np.ndarray:
         return np.where(ids == _ZERO, self.n_frames, ids % self.n_frames)

@@ -92,6 +92,9 @@ class ReplayBuffer:
             return tasks * self.segment + offsets
         return tasks * self.segment + rng.integers(0, self.seg_size[tasks])
 
+    def flush(self) -> None:
+        """Nothing to copy: a host buffer holds its rows once added (DeviceReplay copies them)."""
+
     def get(self, idx: np.ndarray, device: torch.device) -> Dict[str, torch.Tensor]:
         return {k: torch.as_tensor(getattr(self, k)[idx], device=device) for k in self.FIELDS}
 

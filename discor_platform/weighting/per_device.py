@@ -5,8 +5,10 @@ learning step. Instead of a sum tree, a draw takes the prefix sums of the priori
 search: leaf i with prefix(<i) <= mass < prefix(<=i), as SumTree.find. The prefix sums are
 of the priorities in fixed point (int64, the total below 2^61): integer sums are exact in
 any order, so the draw is the same on every device and under torch's deterministic mode,
-which has no deterministic floating-point cumsum on CUDA. The checkpoint format is PER's, so
-either class reads the other's state."""
+which has no deterministic floating-point cumsum on CUDA. New transitions' priorities go to
+the device in the replay's copy of their rows (replay/staging.py), so every read or write of
+the priorities first flushes that copy. The checkpoint format is PER's, so either class
+reads the other's state."""
 from __future__ import annotations
 
 from typing import Dict
@@ -15,6 +17,7 @@ import numpy as np
 import torch
 
 from discor_platform.replay.device import DeviceReplay
+from discor_platform.replay.staging import Staging
 from discor_platform.weighting.per import PER
 
 
@@ -23,12 +26,22 @@ class DevicePER(PER):
     def build(cls, cfg, *, replay, total_steps, **parts) -> PER:
         """PER's priorities beside its replay: on the device with a DeviceReplay, else the host's sum tree."""
         if isinstance(replay, DeviceReplay):
-            return cls(cfg, replay.capacity, total_steps, replay.device)
+            return cls(cfg, replay.capacity, total_steps, replay.device, replay)
         return PER(cfg, replay.capacity, total_steps)
 
-    def __init__(self, cfg, capacity: int, total_steps: int, device: torch.device):
+    def __init__(self, cfg, capacity: int, total_steps: int, device: torch.device, replay: DeviceReplay = None):
+        """``replay``: whose copies carry the new rows' priorities (None: a staging of its own)."""
         self.device = torch.device(device)
+        self.replay, self._own_staging = replay, Staging(self.device)
         super().__init__(cfg, capacity, total_steps)
+
+    @property
+    def staging(self) -> Staging:
+        # looked up at each use: fusing seeds gives their replays one shared staging (staging.share)
+        return self.replay.staging if self.replay is not None else self._own_staging
+
+    def flush(self) -> None:
+        self.staging.flush()
 
     def _init_priorities(self, capacity: int) -> None:  # in place of the host sum tree
         self.priority = torch.zeros(capacity, dtype=torch.float64, device=self.device)
@@ -36,14 +49,19 @@ class DevicePER(PER):
 
     def on_add(self, idx: np.ndarray) -> None:
         # idx is the host's (ReplayBuffer.add): the bookkeeping of N stays on the host.
-        self.priority[torch.as_tensor(idx, device=self.device)] = self.max_priority
+        self.staging.put(self._at_max, [np.asarray(idx, np.int64)], len(idx), len(self.stored))
         self.size = max(self.size, int(np.max(idx)) + 1)
         self.n += int((~self.stored[idx]).sum())
         self.stored[idx] = True
 
+    def _at_max(self, arrays) -> None:
+        """New rows (their indices on the device) start at the running maximum priority."""
+        self.priority[arrays[0]] = self.max_priority
+
     def sample(self, replay, batch_size: int, rng, step: int) -> torch.Tensor:
         """Stratified: one draw from each of batch_size equal slices of the total mass; the
         uniforms come from the replay's device generator (``rng`` is the host's, unused)."""
+        self.flush()
         self.beta = self.beta_at(step)
         prefix = torch.cumsum(self.fixed_point(), 0)
         u = torch.rand(batch_size, generator=replay.generator, device=self.device, dtype=torch.float64)
@@ -59,6 +77,7 @@ class DevicePER(PER):
         return torch.ceil(p * scale).long()
 
     def importance_weights(self, idx: torch.Tensor) -> torch.Tensor:
+        self.flush()
         prob = self.priority[idx] / self.priority[: self.size].sum()
         w = (self.n * prob) ** (-self.beta)
         return w / w.max()
@@ -68,6 +87,7 @@ class DevicePER(PER):
         return (w / len(w)).float()  # PER.weights: the agents' sum_b w_b delta_b^2 is PER's mean
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        self.flush()
         td = info["td_error"].abs()
         td = td.max(0).values if self.reduce == "max" else td.mean(0)
         priority = (td.double() + self.eps) ** self.alpha
@@ -77,14 +97,17 @@ class DevicePER(PER):
         last = (same * torch.arange(len(idx), device=self.device)).amax(1)
         self.priority[idx] = priority[last]
         self.max_priority = torch.maximum(self.max_priority, priority.max())
-        return {"per_beta": torch.tensor(self.beta), "per_priority_mean": priority.mean(),
+        # torch.full: a fill on the device, where the other metrics are (torch.tensor would copy)
+        return {"per_beta": torch.full((), self.beta, device=self.device), "per_priority_mean": priority.mean(),
                 "per_priority_max": self.max_priority.clone()}
 
     def state_dict(self) -> dict:
+        self.flush()
         return {"leaves": self.priority[: self.size].cpu(), "max_priority": float(self.max_priority),
                 "beta": self.beta, "stored": torch.from_numpy(self.stored[: self.size].copy())}
 
     def load_state_dict(self, state: dict) -> None:
+        self.flush()  # what was staged before the load is superseded by it
         leaves = state["leaves"]
         self.priority.zero_()
         self.priority[: len(leaves)] = leaves.to(self.device)
