@@ -31,10 +31,11 @@ def check_cublas_config(deterministic: bool, device: str = "auto", environ=os.en
                           "or deterministic=false")
 
 
-def set_cublas_config(deterministic: bool, environ=os.environ) -> None:
-    """Before any CUDA work: the deterministic workspace, unless the user chose one."""
-    check_cublas_config(deterministic, "auto", environ)
-    if deterministic:
+def set_cublas_config(deterministic: bool, environ=os.environ, device: str = "auto") -> None:
+    """Before any CUDA work: the deterministic workspace, unless the user chose one
+    (device=cpu: nothing, it never reaches cuBLAS)."""
+    check_cublas_config(deterministic, device, environ)
+    if deterministic and device != "cpu":
         environ.setdefault(CUBLAS_VAR, DETERMINISTIC_CUBLAS[0])
 
 

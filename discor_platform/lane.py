@@ -40,12 +40,12 @@ def _seed_everything(cfg, n_threads: int) -> None:
     torch.manual_seed(cfg.seed)
     if n_threads:
         torch.set_num_threads(n_threads)
-    set_determinism(bool(cfg.deterministic), compiled=bool(cfg.compile))
+    set_determinism(bool(cfg.deterministic), compiled=bool(cfg.compile), device=str(cfg.device))
 
 
-def set_determinism(deterministic: bool, compiled: bool = False) -> None:
+def set_determinism(deterministic: bool, compiled: bool = False, device: str = "auto") -> None:
     """torch's deterministic algorithms (config ``deterministic``), as every run sets them."""
-    set_cublas_config(deterministic)  # before any cuBLAS call of the run
+    set_cublas_config(deterministic, device=device)  # before any cuBLAS call of the run
     if compiled or "torch._inductor.config" in sys.modules:
         torch.use_deterministic_algorithms(deterministic)  # Inductor's kernels follow the flag too
     else:
@@ -114,6 +114,7 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
     _seed_everything(cfg, n_threads)  # before the networks: a run's initialisation is a function of its seed
     info.update(torch_threads=torch.get_num_threads())
     device = resolve_device(cfg.device)
+    info.record_device(device)
     outputs = lambda: _outputs(cfg, run_dir, info, choices, wandb_reinit)  # noqa: E731
     if cfg.trainer.source == "exact":
         loop, closers = build_exact(cfg, run_dir, device, outputs)

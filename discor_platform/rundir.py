@@ -15,9 +15,11 @@ from discor_platform.config.errors import ConfigError
 # Overrides named in the path itself, and settings that cannot change a run's results
 # (how often it is saved, how it reports): neither goes into the hash or the identity.
 _NAMED = {"experiment", "env", "algo", "seed"}
-# ``seeds``: a seed trained beside others (run.py) is the same run as that seed alone.
+# ``seeds``: a seed trained beside others (run.py) is the same run as that seed alone;
+# ``device``: a run resumed on another device kind (a GPU checkpoint on a CPU node, rng_state.py)
+# is the same run continued, its devices listed in run.json.
 _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.keep_checkpoints",
-                 "trainer.mc_value_error", "logger", "threads", "seeds")
+                 "trainer.mc_value_error", "logger", "threads", "seeds", "device")
 
 
 def _override_key(override: str) -> str:

@@ -104,3 +104,31 @@ def test_the_job_checks_cuda_itself():
     with pytest.raises(ConfigError, match="device=cuda but no CUDA device is visible to this process"):
         check_in_job("cuda", True)
     check_in_job("auto", True)
+
+
+def test_a_cpu_run_ignores_a_workspace_only_cuda_reads(workdir):
+    """device=cpu never reaches cuBLAS: a workspace CUDA's deterministic mode refuses does not
+    stop it (it was refused after the run directory was written)."""
+    out = cli(["env=pendulum", "experiment=smoke", "device=cpu", "trainer.total_steps=120"], workdir,
+              env={"CUBLAS_WORKSPACE_CONFIG": ":1:1"})
+    assert "finished" in out.stdout
+
+
+def test_a_run_resumed_on_another_device_is_the_same_run_and_run_json_lists_its_devices(workdir, monkeypatch):
+    import json
+
+    import torch
+
+    from conftest import run_dirs
+    from discor_platform.logging.metadata import RunInfo
+
+    cli(["env=pendulum", "experiment=smoke", "device=cpu", "trainer.total_steps=120"], workdir)
+    again = cli(["env=pendulum", "experiment=smoke", "device=auto", "trainer.total_steps=120"], workdir)
+    assert "already finished" in again.stdout and len(run_dirs(workdir)) == 1  # not refused, not a new run
+    info = json.loads((run_dirs(workdir)[0] / "run.json").read_text())
+    assert (info["device"], info["gpu"]) == ("cpu", None) and "device_resumed_on" not in info
+    monkeypatch.setattr(torch.cuda, "get_device_name", lambda device=None: "NVIDIA H100 80GB HBM3")
+    record = RunInfo(run_dirs(workdir)[0] / "run.json")
+    for device in ("cuda", "cuda", "cpu"):  # resumed on a GPU node, again there, then back on the CPU
+        record.record_device(torch.device(device))
+    assert record.data["device_resumed_on"] == [{"device": "cuda", "gpu": "NVIDIA H100 80GB HBM3"}]

@@ -85,6 +85,14 @@ def cpu_info() -> dict:
             "onednn": version_of(r"MKL-DNN (v[\d.]+)") if torch.backends.mkldnn.is_available() else None}
 
 
+def device_info(device) -> dict:
+    """The learner's device: its kind and, on CUDA, the GPU's name."""
+    import torch
+
+    gpu = torch.cuda.get_device_name(device) if device.type == "cuda" else None
+    return {"device": device.type, "gpu": gpu}
+
+
 def now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%S%z")
 
@@ -103,6 +111,16 @@ class RunInfo:
         except OSError as err:  # the old run.json stays whole
             remove_quietly(tmp)
             raise write_failure(self.path, err) from err
+
+    def record_device(self, device) -> None:
+        """The device of the first start; a later start on another (a GPU checkpoint resumed
+        with device=cpu, rng_state.py) is listed in device_resumed_on."""
+        used = device_info(device)
+        if "device" not in self.data:
+            self.update(**used)
+        elif {"device": self.data["device"], "gpu": self.data.get("gpu")} != used and \
+                used not in self.data.get("device_resumed_on", []):
+            self.update(device_resumed_on=self.data.get("device_resumed_on", []) + [used])
 
     def start(self, cfg, choices: dict) -> None:
         first = not self.data
