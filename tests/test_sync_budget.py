@@ -5,17 +5,11 @@ replay/staging.py), and a learning step none. Counted before this budget, per en
 SAC, 10 for PER-SAC, 30 for 4 fused seeds, 12 for Pong, and 72 for MT10 DisCor-SAC (10 envs)
 with 2 more per learning step (task-balanced sampling)."""
 import importlib.util
-import pathlib
 
 import pytest
-from hydra import compose, initialize_config_dir
 
 from copy_spy import CopySpy
-from discor_platform.__main__ import config_dir
-from discor_platform.config.schema import register
-from discor_platform.config.validate import validate
-from discor_platform.lane import build_lane
-from discor_platform.logging.metadata import RunInfo
+from discor_platform.inprocess import build_loop, compose_run
 from discor_platform.replay.device import DeviceReplay
 
 ENV_STEP_BUDGET = 3  # observations in, actions out, the new rows in
@@ -23,23 +17,8 @@ STEPS = 6
 
 
 def _trainer(tmp_path, overrides, seeds: int):
-    from discor_platform.run import _fuse
-
-    register()
-    overrides = ["experiment=smoke", "threads=1", "trainer.progress_bar=false", "replay_device=device",
-                 "trainer.updates_per_step=1", *overrides]
-    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        cfg = compose("config", overrides=overrides)
-    validate(cfg)
-    lanes = []
-    for seed in range(max(seeds, 1)):
-        one = cfg.copy()
-        one.seed, one.seeds = seed, 0
-        run_dir = pathlib.Path(tmp_path) / str(seed)
-        run_dir.mkdir()
-        lanes.append(build_lane(one, run_dir, RunInfo(run_dir / "run.json"), {}, 1))
-    loop = _fuse([lane.trainer for lane in lanes]) if seeds else lanes[0].trainer
-    return loop, lanes
+    return build_loop(compose_run(["experiment=smoke", "threads=1", "trainer.progress_bar=false", "replay_device=device",
+                                   "trainer.updates_per_step=1", *overrides]), tmp_path, seeds)
 
 
 CASES = {"sac": (["algo=sac", "env=pendulum"], 0, None),
