@@ -180,7 +180,7 @@ def _error_probes(weighting, mdp):
 
 
 def _mc_probe(agent, weighting, device):
-    """Q (and DisCor's Delta) at evaluation (s, a), for the Monte-Carlo error check."""
+    """Q (and DisCor's Delta) at the (s, a) of the Monte-Carlo check's own episodes."""
     error_values = getattr(weighting, "error_values", None)
 
     def probe(obs: np.ndarray, actions: np.ndarray):

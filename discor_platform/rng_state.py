@@ -2,10 +2,10 @@
 Python's and numpy's global ones, torch's CPU generator and, on a CUDA learner, the device's
 generator (SAC's action noise, epsilon-greedy and DisCor's next actions draw from it there).
 
-Resuming on another device kind (a GPU checkpoint with device=cpu, or a CPU one with
-device=cuda) keeps every host stream; the device stream cannot carry over (CUDA's Philox
-state is not the CPU's Mersenne Twister), so it starts from the run's seed and the resumed
-run is a correct continuation, not the bit-identical one."""
+Resuming on another device kind keeps every host stream, and is a correct continuation,
+not the bit-identical one: a CPU checkpoint on CUDA starts the CUDA stream from the run's
+seed (CUDA's Philox state is not the CPU's Mersenne Twister); a GPU checkpoint on the CPU
+draws what ran on the GPU from the CPU stream, which continues from the checkpoint."""
 from __future__ import annotations
 
 import random
@@ -42,10 +42,12 @@ def restore(state: dict, trainer_rng: np.random.Generator, device: torch.device,
         if saved_cuda:
             torch.cuda.set_rng_state(state[CUDA_KEY], device)
         else:
-            torch.cuda.manual_seed(int(seed))
+            torch.cuda.manual_seed_all(int(seed))  # the learner's GPU too when it is not the current one
     if saved_cuda != (device.type == "cuda"):
+        device_stream = ("what ran on the GPU now draws from the CPU stream" if saved_cuda
+                         else "the CUDA stream starts from the run's seed")
         print(f"discor_platform: resumed a {'CUDA' if saved_cuda else 'CPU'} checkpoint on {device.type}: the host "
-              "random streams carry over, the device's restarts from the seed (a correct continuation, not the "
-              "bit-identical one)", file=sys.stderr)
+              f"random streams carry over, {device_stream} (a correct continuation, not the bit-identical one)",
+              file=sys.stderr)
         return False
     return True

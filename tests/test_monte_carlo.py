@@ -82,6 +82,8 @@ def test_atari_has_a_time_limit_for_the_check():
     cfg = _env_cfg("pong")
     spec = EnvSpec((4, 84, 84), "discrete", 6, None, None, ["pong"], False, 0)
     assert time_limit(cfg, spec) == atari.TIME_LIMIT == 27_000
+    # a limit the user sets is the one the check keeps (the game truncates there too)
+    assert time_limit(_env_cfg("pong", "env.max_episode_steps=500"), spec) == 500
 
 
 def test_metaworld_episodes_may_run_past_its_own_horizon():

@@ -15,7 +15,7 @@ class _FakeCuda:
         self.state, self.set_calls, self.seeds = torch.arange(16, dtype=torch.uint8), [], []
         monkeypatch.setattr(torch.cuda, "get_rng_state", lambda device=None: self.state.clone())
         monkeypatch.setattr(torch.cuda, "set_rng_state", lambda s, device=None: self.set_calls.append(s.clone()))
-        monkeypatch.setattr(torch.cuda, "manual_seed", lambda seed: self.seeds.append(seed))
+        monkeypatch.setattr(torch.cuda, "manual_seed_all", lambda seed: self.seeds.append(seed))
 
 
 CUDA, CPU = torch.device("cuda"), torch.device("cpu")

@@ -168,10 +168,12 @@ def unwritable(path: Path) -> str | None:
 def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> None:
     """``overrides``: the command line's overrides, as Hydra's argument parser returns them;
     ``multirun``: its -m flag."""
-    task_overrides = [o for o in overrides if not o.lstrip("+~").startswith("hydra")]
-    searchpath = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
+    hydra_overrides = [o for o in overrides if o.lstrip("+~").startswith("hydra")]
+    task_overrides = [o for o in overrides if o not in hydra_overrides]
+    searchpath = [o for o in hydra_overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
+    slurm = _slurm_launcher(hydra_overrides, config_dir)
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
-        _check_hydra_overrides([o for o in overrides if o.lstrip("+~").startswith("hydra")], config_dir)
+        _check_hydra_overrides(hydra_overrides, config_dir)
         try:
             parsed = OverridesParser.create().parse_overrides(task_overrides)
         except OverrideParseException as err:
@@ -189,11 +191,10 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
             if i == 0 and OmegaConf.is_list(cfg.seeds):
                 _check_seed_sweep(parsed, compose("config", overrides=searchpath + combo + mode,
                                                   return_hydra_config=True), multirun)
-            if i == 0 and _slurm_launcher(overrides, config_dir):
-                hydra_overrides = [o for o in overrides if o.lstrip("+~").startswith("hydra")]
+            if i == 0 and slurm:  # the launcher's settings are the same for every combination
                 launcher = compose("config", overrides=searchpath + combo + hydra_overrides,
                                    return_hydra_config=True).hydra.launcher
-        if _slurm_launcher(overrides, config_dir):
+        if slurm:
             check_slurm_devices(devices, launcher)
         else:  # the jobs run on this machine: its CUDA decides, before Hydra writes anything
             for device in devices:

@@ -23,7 +23,7 @@ import torch
 from discor_platform.envs import EVAL_STREAM, episode_seed
 from discor_platform.evaluation.error_tracking import mc_error_stats, soft_returns_to_go, tail_steps
 
-PROBE_CHUNK = 256  # (s, a) per forward of the probe (bounds memory on Atari)
+PROBE_CHUNK = 256  # (s, a) per forward of the probe (bounds the probe's activations on Atari)
 MC_STREAM = 0x3C  # the policy's draws: a stream of their own
 
 
@@ -50,8 +50,9 @@ class MonteCarloCheck:
         terminated = truncated = False
         while not (terminated or truncated):
             action, b = agent.mc_policy(np.asarray(obs)[None])
-            states.append(np.asarray(obs))
-            actions.append(action[0])
+            if len(states) < self.kept:  # later steps only add to returns: their (s, a) are never probed
+                states.append(np.asarray(obs))
+                actions.append(action[0])
             bonus.append(float(b[0]))
             obs, reward, terminated, truncated, _ = self._env.step(action[0])
             rewards.append(float(reward))
@@ -59,7 +60,8 @@ class MonteCarloCheck:
         g = soft_returns_to_go(np.asarray(rewards), np.asarray(bonus), self.gamma)[:n]
         q, delta = [], []
         for i in range(0, n, PROBE_CHUNK):
-            qi, di = self.probe(np.stack(states[i:i + PROBE_CHUNK][:n - i]), np.stack(actions[i:i + PROBE_CHUNK][:n - i]))
+            end = min(i + PROBE_CHUNK, n)
+            qi, di = self.probe(np.stack(states[i:end]), np.stack(actions[i:end]))
             q.append(qi)
             if di is not None:
                 delta.append(di)
