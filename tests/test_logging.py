@@ -94,3 +94,24 @@ def test_run_json_names_the_cpu_of_the_first_start_and_any_other_it_resumed_on(t
     resumed = metadata.RunInfo(old)
     resumed.start(cfg, {})
     assert "cpu" not in resumed.data and resumed.data["cpu_resumed_on"] == [other]
+
+
+def test_a_log_whose_header_is_not_utf8_is_refused_in_one_line_and_kept(tmp_path):
+    from discor_platform.config.errors import ConfigError
+    from discor_platform.logging.csv_sink import CSVSink
+
+    path = tmp_path / "eval.csv"
+    path.write_bytes(b"st\xffep,return_mean\n0,1.5\n")
+    with pytest.raises(ConfigError, match=r"eval.csv: its header line is damaged \(a byte that is not UTF-8\)"):
+        CSVSink(path)
+    assert path.read_bytes() == b"st\xffep,return_mean\n0,1.5\n"  # nothing lost
+
+
+def test_a_row_with_a_byte_that_is_not_utf8_is_dropped_on_resume_with_a_warning(tmp_path, capsys):
+    from discor_platform.logging.csv_sink import CSVSink
+
+    path = tmp_path / "eval.csv"
+    path.write_bytes(b"step,return_mean\r\n0,1.5\r\n1,2\xff5\r\n2,3.5\r\n")  # csv's line ends, as logged
+    CSVSink(path).truncate_after(5)
+    assert path.read_bytes() == b"step,return_mean\r\n0,1.5\r\n2,3.5\r\n"
+    assert "line 3: dropped on resume (a byte that is not UTF-8)" in capsys.readouterr().err

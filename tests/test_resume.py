@@ -151,16 +151,17 @@ def test_weighting_state_resumes_exactly(tmp_path, args):
         _assert_same_tree(state[key], ref_state[key], key)
 
 
-@pytest.mark.parametrize("damage", [pytest.param("garbage,line,@@@\n", marks=pytest.mark.slow), "90"])
+@pytest.mark.parametrize("damage", [pytest.param("garbage,line,@@@\n", marks=pytest.mark.slow), "90",
+                                    "1\udcff0,2\n"], ids=["garbage", "torn", "not_utf8"])
 def test_a_damaged_log_line_is_dropped_on_resume_and_the_run_ends_identical(reference, tmp_path, damage):
     proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
     proc.kill()
     proc.communicate()
     (run_dir,) = run_dirs(tmp_path)
-    for name in ("eval.csv", "train.csv"):  # a garbage row, or a line torn by a crash mid-write
-        with open(run_dir / name, "a") as f:
-            f.write(damage)
+    for name in ("eval.csv", "train.csv"):  # a garbage row, a line torn by a crash mid-write, a byte not UTF-8
+        with open(run_dir / name, "a", encoding="utf-8", errors="surrogateescape") as f:
+            f.write(damage)  # "\udcff": the byte 0xff
     proc = subprocess.run([sys.executable, "-m", "discor_platform", *ARGS], cwd=tmp_path, capture_output=True,
                           text=True, env=dict(os.environ, WANDB_MODE="offline"), timeout=300)
     assert proc.returncode == 0, proc.stderr

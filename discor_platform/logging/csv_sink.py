@@ -8,7 +8,20 @@ import sys
 from pathlib import Path
 from typing import Dict, List, Optional
 
+from discor_platform.config.errors import ConfigError
 from discor_platform.storage import remove_quietly, write_failure
+
+# Read back as UTF-8 with each byte that is not UTF-8 kept as a lone surrogate, so that a
+# damaged line can be named and dropped instead of failing the whole read.
+READ = {"encoding": "utf-8", "errors": "surrogateescape", "newline": ""}
+
+
+def _not_utf8(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
 
 
 class CSVSink:
@@ -17,13 +30,16 @@ class CSVSink:
         remove_quietly(self.path.with_suffix(".csv.tmp"))  # left by a rewrite that failed
         self._fields: Optional[List[str]] = None
         if self.path.exists() and self.path.stat().st_size > 0:
-            with open(self.path, newline="") as f:
+            with open(self.path, **READ) as f:
                 self._fields = next(csv.reader(f), None)
+            if self._fields is not None and _not_utf8("".join(self._fields)):
+                raise ConfigError(f"{self.path}: its header line is damaged (a byte that is not UTF-8); its rows "
+                                  "cannot be read back: move the file away to resume without it")
 
     def _rows(self) -> List[dict]:
         if not self.path.exists():
             return []
-        with open(self.path, newline="") as f:
+        with open(self.path, **READ) as f:
             return list(csv.DictReader(f))
 
     def _rewrite(self, rows: List[dict]) -> None:
@@ -61,7 +77,7 @@ class CSVSink:
         if self._fields is None:
             return
         kept = []
-        with open(self.path, newline="") as f:
+        with open(self.path, **READ) as f:
             text = f.read()
         lines = text.split("\n")
         torn = lines[-1] != ""  # a complete file ends with a newline
@@ -80,6 +96,8 @@ def _unparsable(row: dict, fields: List[str]) -> Optional[str]:
     """Why a row read back from our own file cannot be ours, or None."""
     if None in row or any(v is None for v in row.values()):
         return f"not the {len(fields)} fields of the header"
+    if _not_utf8("".join(row.values())):
+        return "a byte that is not UTF-8"
     try:
         int(row["step"])
     except (TypeError, ValueError):
