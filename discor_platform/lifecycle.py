@@ -13,6 +13,7 @@ from omegaconf import DictConfig
 
 from discor_platform import rundir
 from discor_platform.logging.metadata import RunInfo, now
+from discor_platform.run_contract import check_contract
 from discor_platform.storage import StorageError, remove_quietly
 from discor_platform.loop import RunInterrupted
 
@@ -20,6 +21,7 @@ from discor_platform.loop import RunInterrupted
 def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo | None:
     """May ``cfg`` run in ``run_dir``? Its RunInfo, or None when the run already finished
     (said unless ``say`` is false). Writes nothing: a refusal leaves every directory as it was."""
+    check_contract(run_dir)
     info = RunInfo(run_dir / "run.json")
     if info.data:
         rundir.check_same_config(run_dir, cfg)

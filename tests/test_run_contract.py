@@ -1,0 +1,73 @@
+"""A run directory whose files have become the wrong kind of thing, or are damaged: the re-run
+refuses in one line naming the path, before it touches anything (a checkpoints/ that had
+become a file used to cut eval.csv and train.csv back to their headers, then fail)."""
+import shutil
+from pathlib import Path
+
+import pytest
+
+from conftest import TINY, cli
+
+ARGS = TINY + ["env=pendulum", "algo=sac", "trainer.total_steps=150"]
+
+
+def _as_file(path: Path) -> None:
+    shutil.rmtree(path) if path.is_dir() else path.unlink()
+    path.write_text("not a folder\n")
+
+
+def _as_folder(path: Path) -> None:
+    path.unlink()
+    path.mkdir()
+
+
+def _torn(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])
+
+
+DAMAGE = {
+    "checkpoints a file": (lambda d: _as_file(d / "checkpoints"), "checkpoints is a file where the run keeps a folder"),
+    ".hydra a file": (lambda d: _as_file(d / ".hydra"), ".hydra is a file where the run keeps a folder"),
+    "eval.csv a folder": (lambda d: _as_folder(d / "eval.csv"), "eval.csv is a folder where the run keeps a file"),
+    "run.json a folder": (lambda d: _as_folder(d / "run.json"), "run.json is a folder where the run keeps a file"),
+    "run.json torn": (lambda d: _torn(d / "run.json"), "run.json is not JSON"),
+    "run.json empty": (lambda d: (d / "run.json").write_text(""), "run.json is not JSON"),
+    "run.json a list": (lambda d: (d / "run.json").write_text("[1, 2]"), "run.json holds a list"),
+    "config garbage": (lambda d: (d / ".hydra" / "config.yaml").write_text("a: [\n"), ".hydra/config.yaml is not YAML"),
+    "config a list": (lambda d: (d / ".hydra" / "config.yaml").write_text("[1, 2]\n"),
+                      ".hydra/config.yaml holds a list"),
+    "checkpoint misnamed": (lambda d: (d / "checkpoints" / "step_abc").mkdir(),
+                            "checkpoints/step_abc is not a checkpoint folder"),
+    "checkpoint a file": (lambda d: _as_file(next((d / "checkpoints").glob("step_*"))),
+                          "is a file where a checkpoint folder belongs"),
+}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("finished")
+    cli(ARGS, cwd)
+    return cwd
+
+
+def _snapshot(root: Path) -> dict:
+    return {str(p.relative_to(root)): (p.read_bytes() if p.is_file() else None) for p in sorted(root.rglob("*"))}
+
+
+@pytest.mark.parametrize("case", list(DAMAGE))
+def test_a_damaged_run_directory_is_refused_in_one_line_and_left_as_it_was(finished, tmp_path, case):
+    damage, message = DAMAGE[case]
+    cwd = tmp_path / "cwd"
+    shutil.copytree(finished, cwd)
+    (run_dir,) = [p.parent for p in (cwd / "results" / "runs").rglob(".hydra")]
+    damage(run_dir)
+    before = _snapshot(run_dir)
+    out = cli(ARGS, cwd, check=False)
+    assert out.returncode != 0
+    lines = [line for line in out.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and message in lines[0] and "is damaged" in lines[0], out.stderr
+    assert "Traceback" not in out.stderr
+    after = _snapshot(run_dir)
+    after.pop(".lock", None)
+    before.pop(".lock", None)
+    assert after == before  # nothing truncated, nothing written
