@@ -16,6 +16,7 @@ from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.errors import ConfigError
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
+from discor_platform.envs import check_action_space
 from discor_platform.fused_trainer import FusedTrainer, SeedView
 from discor_platform.replay import staging
 from discor_platform.replay.device import DeviceReplay
@@ -28,6 +29,7 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
     """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
     validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
     check_in_job(str(cfg.device), bool(cfg.deterministic))
+    check_action_space(cfg.env)  # before a run directory is written
     runs = _runs(cfg, hydra_cfg)
     plan = _plan(runs)  # refusals and finished runs leave no lock file
     if plan is None:

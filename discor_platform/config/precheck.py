@@ -21,6 +21,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 from discor_platform.config.errors import ConfigError, suggest, unknown_key
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
+from discor_platform.envs import check_action_space
 
 # Composing the search path costs little; validating a product of sweeps could not.
 _MAX_COMPOSITIONS = 64
@@ -180,13 +181,17 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
         mode = [o for o in overrides if o.lstrip("+~").startswith("hydra.mode=")]
-        devices = set()
+        devices, checked_envs = set(), set()
         for i, combo in enumerate(_compositions(parsed)):
             try:
                 cfg = compose("config", overrides=searchpath + combo)
             except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
                 raise ConfigError(_one_line(err)) from None
             validate(cfg)
+            env_kind = (cfg.env.suite, cfg.env.get("id"), cfg.env.action_type)
+            if env_kind not in checked_envs:  # one env built per gymnasium id, not per combination
+                check_action_space(cfg.env)
+                checked_envs.add(env_kind)
             devices.add(str(cfg.device))
             if i == 0 and OmegaConf.is_list(cfg.seeds):
                 _check_seed_sweep(parsed, compose("config", overrides=searchpath + combo + mode,

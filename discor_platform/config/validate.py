@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from discor_platform.config.errors import ConfigError, require as _require, unknown_key
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
@@ -24,6 +26,24 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
         child = node._get_node(key)
         if isinstance(child, DictConfig) and not child._is_none() and not child._is_missing():
             check_known_keys(child, full)
+
+
+def check_values(node, path: str = "") -> None:
+    """Every value resolves (an interpolation such as ${oc.env:NAME} may not) and every number
+    is finite (inf, 1e400 and nan train nothing but NaNs)."""
+    keys = node.keys() if isinstance(node, DictConfig) else range(len(node))
+    for key in keys:
+        full = f"{path}.{key}" if path and isinstance(node, DictConfig) else f"{path}[{key}]" if path else str(key)
+        try:
+            value = node[key]
+        except OmegaConfBaseException as err:
+            raw = node._get_node(key)._value()
+            reason = str(err).splitlines()[0]
+            raise ConfigError(f"{full}={raw} does not resolve ({reason})") from None
+        if isinstance(value, (DictConfig, ListConfig)):
+            check_values(value, full)
+        elif isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(f"{full}={value} is not a finite number; every number of the configuration must be")
 
 
 def check_ranges(cfg: DictConfig) -> None:
@@ -187,6 +207,7 @@ def check_seeds(cfg: DictConfig) -> None:
 
 
 def validate(cfg: DictConfig) -> None:
+    check_values(cfg)
     check_known_keys(cfg)
     check_ranges(cfg)
     check_compatible(cfg)

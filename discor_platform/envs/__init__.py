@@ -90,16 +90,41 @@ def make_mc_env(cfg, seed: int, horizon: int) -> gym.Env:
     return env
 
 
-def spec_of(cfg, env: gym.Env) -> EnvSpec:
-    space = env.action_space
+def _action_kind(cfg, space) -> str:
     if isinstance(space, gym.spaces.Box):
-        kind, dim, low, high = "continuous", int(np.prod(space.shape)), space.low, space.high
+        kind = "continuous"
     elif isinstance(space, gym.spaces.Discrete):
-        kind, dim, low, high = "discrete", int(space.n), None, None
+        kind = "discrete"
     else:
         raise ConfigError(f"env={cfg.name} has action space {space}; supported: Box, Discrete")
     if kind != cfg.action_type:
         raise ConfigError(f"env={cfg.name} declares action_type={cfg.action_type} but its action space is {kind}")
+    return kind
+
+
+def check_action_space(cfg) -> None:
+    """The declared env.action_type against the env's own, before a run writes anything: a
+    suite of one kind of action says which (ACTION_TYPE); a gymnasium id's env is built once
+    here and closed (an env.id of another kind under env=pendulum)."""
+    suite = _suite(cfg)
+    kind = getattr(suite, "ACTION_TYPE", None)
+    if kind is not None:
+        _action_kind(cfg, gym.spaces.Box(-1, 1) if kind == "continuous" else gym.spaces.Discrete(2))
+        return
+    env = suite.make(cfg, 0, False, 0)
+    try:
+        _action_kind(cfg, env.action_space)
+    finally:
+        env.close()
+
+
+def spec_of(cfg, env: gym.Env) -> EnvSpec:
+    space = env.action_space
+    kind = _action_kind(cfg, space)
+    if kind == "continuous":
+        dim, low, high = int(np.prod(space.shape)), space.low, space.high
+    else:
+        dim, low, high = int(space.n), None, None
     return EnvSpec(
         obs_shape=tuple(env.observation_space.shape),
         action_type=kind,

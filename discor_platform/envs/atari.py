@@ -18,6 +18,8 @@ import numpy as np
 
 from discor_platform.config.errors import ConfigError, require_choice, require_module
 
+ACTION_TYPE = "discrete"  # the only kind this suite has (envs.check_action_space)
+
 HAS_SUCCESS = False
 TIME_LIMIT = 27_000  # agent steps (108k frames at frame_skip 4), Dopamine's limit
 

@@ -11,6 +11,8 @@ import numpy as np
 
 from discor_platform.config.errors import require_choice, require_module
 
+ACTION_TYPE = "continuous"  # the only kind this suite has (envs.check_action_space)
+
 HAS_SUCCESS = True
 
 

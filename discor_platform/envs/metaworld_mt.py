@@ -20,6 +20,8 @@ import gymnasium as gym
 from discor_platform.config.errors import ConfigError, require_choice, require_module
 from discor_platform.envs.metaworld import SeededGoals
 
+ACTION_TYPE = "continuous"  # the only kind this suite has (envs.check_action_space)
+
 HAS_SUCCESS = True
 MULTI_TASK = True
 BENCHMARKS = {"MT10": "MT10_V3", "MT50": "MT50_V3"}

@@ -10,6 +10,8 @@ import numpy as np
 from discor_platform.config.errors import ConfigError
 from discor_platform.tabular import MDP_NAMES, build_mdp
 
+ACTION_TYPE = "discrete"  # the only kind this suite has (envs.check_action_space)
+
 HAS_SUCCESS = False
 
 
