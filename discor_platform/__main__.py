@@ -33,7 +33,9 @@ def _job(cfg: DictConfig) -> None:
     from discor_platform.config.errors import ConfigError
     from discor_platform.run import run
     from discor_platform.storage import StorageError
-    from discor_platform.loop import RunInterrupted
+    from hydra.types import RunMode
+
+    from discor_platform.loop import RunDiverged, RunInterrupted
 
     try:
         run(cfg, HydraConfig.get())
@@ -43,6 +45,9 @@ def _job(cfg: DictConfig) -> None:
         print(f"discor_platform: error: {err}; free space (or fix the folder) and re-run the same command "
               "to resume from the last checkpoint", file=sys.stderr)
         sys.exit(1)
+    except RunDiverged:  # said and recorded (lifecycle.record_outcome); a sweep goes on to its next run
+        if HydraConfig.get().mode != RunMode.MULTIRUN:
+            sys.exit(1)
     except RunInterrupted as stop:
         # Under submitit the previous handler requeues the job (SIGUSR2) or logs (SIGTERM);
         # the checkpoint is on disk, so the requeued job resumes exactly.

@@ -15,7 +15,7 @@ from discor_platform import rundir
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.run_contract import check_contract
 from discor_platform.storage import StorageError, remove_quietly
-from discor_platform.loop import RunInterrupted
+from discor_platform.loop import RunDiverged, RunInterrupted
 
 
 def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo | None:
@@ -28,6 +28,12 @@ def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo |
         if info.data.get("status") == "finished":
             if say:
                 print(f"discor_platform: run already finished, nothing to do: {run_dir}")
+            return None
+        if info.data.get("status") == "diverged":  # deterministic: it would diverge again
+            if say:
+                d = info.data.get("diverged", {})
+                print(f"discor_platform: run diverged at step {d.get('step')} ({d.get('quantity')}), nothing to do "
+                      f"(remove it to train it again): {run_dir}")
             return None
     else:
         rundir.check_foreign(run_dir)
@@ -47,6 +53,16 @@ def record_outcome(infos, run_dirs):
     """Record in each run.json how the runs ended when they did not finish."""
     try:
         yield
+    except RunDiverged as diverged:
+        for info, run_dir in zip(infos, run_dirs):
+            if Path(run_dir) == Path(diverged.run_dir):
+                info.update(status="diverged", diverged={"step": diverged.step, "quantity": diverged.quantity},
+                            end_time=now())
+            else:  # a seed trained beside it: stopped at its last checkpoint, resumable
+                info.update(interrupted={"signal": None, "step": None, "time": now(),
+                                         "reason": f"seed trained beside it diverged ({diverged.run_dir})"})
+        print(f"discor_platform: {diverged}; the run is recorded as diverged: {diverged.run_dir}", file=sys.stderr)
+        raise
     except RunInterrupted as stop:
         for info, run_dir in zip(infos, run_dirs):
             info.update(interrupted={"signal": signal.Signals(stop.signum).name, "step": stop.step, "time": now()})

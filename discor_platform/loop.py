@@ -5,6 +5,7 @@ train.csv rows, evaluation, checkpoints of the whole state with every RNG, stop 
 one step is (``advance``), what starts a fresh run (``start``) and what state it adds."""
 from __future__ import annotations
 
+import math
 import signal
 import sys
 import time
@@ -28,6 +29,34 @@ class RunInterrupted(Exception):
     def __init__(self, signum: int, step: int, previous_handler=None):
         super().__init__(f"stopped by {signal.Signals(signum).name} at step {step}")
         self.signum, self.step, self.previous_handler = signum, step, previous_handler
+
+
+class RunDiverged(Exception):
+    """A logged quantity or a parameter is no longer finite: training can only make NaNs from
+    here. Checked once per log window (its values are on the host by then)."""
+
+    def __init__(self, run_dir, step: int, quantity: str):
+        super().__init__(f"diverged at step {step}: {quantity} is not finite")
+        self.run_dir, self.step, self.quantity = run_dir, step, quantity
+
+
+def first_non_finite(row: dict, state) -> str | None:
+    """The first non-finite number of a log row, else of the agent's state (its networks and
+    optimisers), by name; None when all are finite."""
+    for key, value in row.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            return key
+    stack = [("agent", state)]
+    while stack:
+        name, node = stack.pop()
+        if isinstance(node, torch.Tensor):
+            if node.is_floating_point() and not bool(torch.isfinite(node).all()):
+                return f"{name} (a parameter or optimiser state)"
+        elif isinstance(node, dict):
+            stack.extend((f"{name}.{k}", v) for k, v in reversed(list(node.items())))
+        elif isinstance(node, (list, tuple)):
+            stack.extend((f"{name}[{i}]", v) for i, v in reversed(list(enumerate(node))))
+    return None
 
 
 # How often a training run says it is alive (run.json "heartbeat"); the report calls a run
@@ -126,6 +155,9 @@ class Loop:
             sink.log("train", row)
         self._metrics.clear()
         self._episodes.clear()
+        bad = first_non_finite(row, self.agent.state_dict())  # the row written first: it shows the NaNs
+        if bad is not None:
+            raise RunDiverged(self.checkpointer.dir.parent, self.step, bad)
 
     # ---- checkpoint state --------------------------------------------------------------
     def state_dict(self) -> dict:

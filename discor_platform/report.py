@@ -102,10 +102,14 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
                      "final": "" if value is None else f"{value:.4g}"})
     listed = [{"path": os.path.relpath(s.path, out), "reason": s.reason} for s in skipped]
     partly = [{"path": os.path.relpath(r.path, out), "reason": note} for r in runs for note in r.notes]
+    diverged = [{"path": os.path.relpath(r.path, out),
+                 "reason": "at step {step}: {quantity} not finite".format(**r.info.get("diverged", {"step": "?", "quantity": "?"}))}
+                for r in runs if r.status == "diverged"]
     index = dashboard.write(out, rows, figs, listed, summary_md, title or f"discor_platform results: {out.name}",
-                            partly_read=partly)
+                            partly_read=partly, diverged=diverged)
     if not quiet:
         also = f" ({len(partly)} partly read)" if partly else ""
+        also += f" ({len(diverged)} diverged)" if diverged else ""
         print(f"discor_platform.report: {len(runs)} runs{also}, {len(skipped)} skipped -> {index}")
     return index
 

@@ -53,7 +53,7 @@ def _options(name: str, values) -> str:
 
 
 def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_md: str, title: str,
-          partly_read: List[dict] = ()) -> Path:
+          partly_read: List[dict] = (), diverged: List[dict] = ()) -> Path:
     rows = []
     for r in runs:
         rel = os.path.relpath(r["path"], out)
@@ -71,6 +71,8 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         f'<img src="figures/{_e(f["file"])}" alt="{_e(f["caption"])}"><figcaption>{_e(f["caption"])}</figcaption></figure>'
         for f in figures)
     skipped_html = "".join(f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in skipped) or "<li>none</li>"
+    diverged_html = ("<h2>Diverged</h2><ul id=\"diverged\">" + "".join(
+        f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in diverged) + "</ul>") if diverged else ""
     partly_html = ("<h2>Partly read</h2><ul id=\"partly-read\">" + "".join(
         f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in partly_read) + "</ul>") if partly_read else ""
     page = f"""<!doctype html>
@@ -85,7 +87,7 @@ statistic; configurations that differ in anything but the seed are never pooled.
 <h2>Runs</h2><table id="runs"><thead><tr><th>experiment</th><th>env</th><th>configuration</th><th>seed</th>
 <th>status</th><th>last step</th><th>final value</th><th>differs from siblings</th><th>directory</th><th>config</th>
 </tr></thead><tbody>{"".join(rows)}</tbody></table>
-<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>{partly_html}
+<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>{diverged_html}{partly_html}
 <script>{_SCRIPT}</script></body></html>
 """
     path = out / "index.html"

@@ -54,11 +54,19 @@ def x_unit(suite: str, source: str) -> str:
     return "environment steps"
 
 
+def plain(text: str) -> str:
+    """A name as matplotlib should print it: a '$' of a config string (env.task='$x$') is a
+    character, not the start of mathtext (which fails on an unknown command and took the whole
+    report down)."""
+    return text.replace("$", r"\$")
+
+
 class Style:
     """Labels, colours and x units of one report (figures.py and panels.py read it)."""
 
     def __init__(self, configs: List[str], x_units: Dict[str, str]):
-        self.label, self.colour, self.x_units = short_labels(configs), colours(configs), x_units
+        self.label = {c: plain(name) for c, name in short_labels(configs).items()}
+        self.colour, self.x_units = colours(configs), x_units
 
     def xlabel(self, env: str) -> str:
         return self.x_units.get(env, "environment steps")

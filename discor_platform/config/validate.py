@@ -46,6 +46,20 @@ def check_values(node, path: str = "") -> None:
             raise ConfigError(f"{full}={value} is not a finite number; every number of the configuration must be")
 
 
+def check_names(cfg: DictConfig) -> None:
+    """algo.name and algo.weighting.name say which settings were loaded (the report reads them):
+    a name its group did not load would run one thing and record another."""
+    for node, path, schemas, group in ((cfg.algo, "algo", ALGO_SCHEMAS, "algo"),
+                                       (cfg.algo.weighting, "algo.weighting", WEIGHTING_SCHEMAS, "algo/weighting")):
+        loaded = OmegaConf.get_type(node)
+        if not dataclasses.is_dataclass(loaded):
+            continue  # a plug-in's node: its name is its own
+        owner = [name for name, schema in schemas.items() if schema is loaded]
+        if owner and node.name not in owner:
+            raise ConfigError(f"{path}.name={node.name} but {group}={owner[0]}'s settings are loaded; choose "
+                              f"{group}={node.name} instead of renaming (valid names here: {', '.join(owner)})")
+
+
 def check_ranges(cfg: DictConfig) -> None:
     t, a, e = cfg.trainer, cfg.algo, cfg.env
     caps = _schema(a)
@@ -209,5 +223,6 @@ def check_seeds(cfg: DictConfig) -> None:
 def validate(cfg: DictConfig) -> None:
     check_values(cfg)
     check_known_keys(cfg)
+    check_names(cfg)
     check_ranges(cfg)
     check_compatible(cfg)
