@@ -259,7 +259,7 @@ class Accept:
 
         register()
         update_speed.DEVICE = torch.device(self.device)
-        n = 5 if self.smoke else 200
+        n = 5 if self.smoke else 200 if self.cuda else 50  # the CPU form: the same figures, fewer repeats
         variants = [("sac", "fp32", False, 1), ("discor_sac", "fp32", False, 1), ("sac", "fp32", False, 4),
                     ("sac", "fp32", False, 8), ("sac", "bf16", False, 1), ("sac", "fp32", True, 1)]
         if self.smoke:
@@ -286,8 +286,8 @@ class Accept:
             if not _has(need):
                 out[f"env steps/s {env} seeds={seeds}"] = f"skip: {need} is not installed"
                 continue
-            per_seed = fused_seeds.rate("sac" if env != "mt10" else "discor_sac", 2000, seeds, "fp32", env,
-                                        device=self.device)
+            per_seed = fused_seeds.rate("sac" if env != "mt10" else "discor_sac", 2000 if self.cuda else 400, seeds,
+                                        "fp32", env, device=self.device)
             out[f"env steps/s {env} seeds={seeds} (all seeds)"] = round(per_seed * seeds, 1)
         return out
 
