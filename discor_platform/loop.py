@@ -170,7 +170,7 @@ class Loop:
             "rng": rng_state.capture(self.rng, self.device),
             **self.parts_state(),
             "episodes_finished": [list(map(float, e)) for e in self._episodes],
-            "metrics": {k: torch.stack(v) for k, v in self._metrics.items()},
+            "metrics": {k: window(v) for k, v in self._metrics.items()},  # a resumed window too (on the CPU)
         }
 
     def load_state_dict(self, state: dict) -> None:

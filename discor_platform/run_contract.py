@@ -15,7 +15,7 @@ from discor_platform.config.errors import ConfigError
 
 FILES = ("run.json", "eval.csv", "train.csv", ".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml")
 FOLDERS = (".hydra", "checkpoints")
-CHECKPOINT = re.compile(r"(step_\d+|\.tmp_step_\d+_\d+)")  # checkpoint.py's folders, finished or being written
+CHECKPOINT = re.compile(r"step_\d+")  # checkpoint.py's finished folders
 
 
 def _refuse(run_dir: Path, what: str) -> None:
@@ -32,13 +32,14 @@ def check_contract(run_dir: Path) -> None:
     for name in FILES:
         if (run_dir / name).exists() and not (run_dir / name).is_file():
             _refuse(run_dir, f"{name} is a folder where the run keeps a file")
-    if (run_dir / "run.json").is_file():
-        try:
-            info = json.loads((run_dir / "run.json").read_text())
-        except (ValueError, OSError) as err:  # UnicodeDecodeError is a ValueError
-            _refuse(run_dir, f"run.json is not JSON ({type(err).__name__}: {str(err)[:80]})")
-        if not isinstance(info, dict):
-            _refuse(run_dir, f"run.json holds a {type(info).__name__}, not the run's record")
+    if not (run_dir / "run.json").is_file():
+        return  # a start killed before its run.json: open_run_dir writes .hydra/ again
+    try:
+        info = json.loads((run_dir / "run.json").read_text())
+    except (ValueError, OSError) as err:  # UnicodeDecodeError is a ValueError
+        _refuse(run_dir, f"run.json is not JSON ({type(err).__name__}: {str(err)[:80]})")
+    if not isinstance(info, dict):
+        _refuse(run_dir, f"run.json holds a {type(info).__name__}, not the run's record")
     config = run_dir / ".hydra" / "config.yaml"
     if config.is_file():
         try:
@@ -47,10 +48,19 @@ def check_contract(run_dir: Path) -> None:
             _refuse(run_dir, f".hydra/config.yaml is not YAML ({type(err).__name__})")
         if not isinstance(saved, dict):
             _refuse(run_dir, f".hydra/config.yaml holds a {type(saved).__name__}, not the run's configuration")
+    for name in ("eval.csv", "train.csv"):  # rows are dropped one by one on resume; a header cannot be
+        log = run_dir / name
+        if log.is_file():
+            with open(log, "rb") as f:
+                header = f.readline()
+            try:
+                header.decode("utf-8")
+            except UnicodeDecodeError:
+                _refuse(run_dir, f"{name}'s header line has a byte that is not UTF-8")
     checkpoints = run_dir / "checkpoints"
-    if checkpoints.is_dir():
-        for entry in sorted(checkpoints.iterdir()):
+    if checkpoints.is_dir():  # only our names are judged: .DS_Store and the like are left alone
+        for entry in sorted(p for p in checkpoints.iterdir() if p.name.startswith("step_")):
             if not CHECKPOINT.fullmatch(entry.name):
                 _refuse(run_dir, f"checkpoints/{entry.name} is not a checkpoint folder (step_<N>)")
-            if entry.name.startswith("step_") and not entry.is_dir():  # a .tmp_ one is swept anyway
+            if not entry.is_dir():
                 _refuse(run_dir, f"checkpoints/{entry.name} is a file where a checkpoint folder belongs")

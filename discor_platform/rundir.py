@@ -15,11 +15,12 @@ from discor_platform.config.errors import ConfigError
 # Overrides named in the path itself, and settings that cannot change a run's results
 # (how often it is saved, how it reports): neither goes into the hash or the identity.
 _NAMED = {"experiment", "env", "algo", "seed"}
-# ``seeds``: a seed trained beside others (run.py) is the same run as that seed alone;
-# ``device``: a run resumed on another device kind (a GPU checkpoint on a CPU node, rng_state.py)
-# is the same run continued, its devices listed in run.json.
+# ``seeds``: a seed trained beside others (run.py) is the same run as that seed alone.
 _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.keep_checkpoints",
-                 "trainer.mc_value_error", "logger", "threads", "seeds", "device")
+                 "trainer.mc_value_error", "logger", "threads", "seeds")
+# Part of a run's name (device=cpu,cuda are two runs), but a run directory may be resumed with
+# another: a GPU checkpoint on a CPU node continues the run (rng_state.py), run.json lists its devices.
+RESUMES_ELSEWHERE = ("device",)
 
 
 def _override_key(override: str) -> str:
@@ -105,6 +106,9 @@ def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
     if not saved_path.exists():
         raise ConfigError(f"{run_dir} has a run.json but no .hydra/config.yaml; it is damaged, refusing to resume")
     saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
+    for key in RESUMES_ELSEWHERE:
+        saved.pop(key, None)
+        now.pop(key, None)
     renamed = renamed_keys()
     saved = {renamed.get(k, k) if renamed.get(k) in now else k: v for k, v in saved.items()}  # same knob, new name
     saved = {**{k: ran_as(k, saved) for k in ADDED_LATER if k in now}, **saved}  # keys this configuration has

@@ -141,8 +141,8 @@ def test_run_dir_is_a_function_of_the_configuration(workdir):
     assert a == b != base  # order does not matter, the overrides do
     # Settings that cannot change results do not fork the run directory.
     assert run_dir_name(ch, ["trainer.progress_bar=false", "threads=1", "logger=wandb"], 3) == base
-    # nor does the device: a GPU checkpoint resumed on a CPU node is the same run continued
-    assert run_dir_name(ch, ["device=cuda"], 3) == run_dir_name(ch, ["device=cpu"], 3) == base
+    # the device does: device=cpu,cuda are two runs (one may still resume the other's directory)
+    assert run_dir_name(ch, ["device=cuda"], 3) != run_dir_name(ch, ["device=cpu"], 3)
 
 
 @pytest.mark.parametrize("algo,base,weighting", [("per_sac", "sac", "per"), ("discor_sac", "sac", "discor"),

@@ -119,16 +119,16 @@ def test_a_run_resumed_on_another_device_is_the_same_run_and_run_json_lists_its_
 
     import torch
 
-    from conftest import run_dirs
     from discor_platform.logging.metadata import RunInfo
 
-    cli(["env=pendulum", "experiment=smoke", "device=cpu", "trainer.total_steps=120"], workdir)
-    again = cli(["env=pendulum", "experiment=smoke", "device=auto", "trainer.total_steps=120"], workdir)
-    assert "already finished" in again.stdout and len(run_dirs(workdir)) == 1  # not refused, not a new run
-    info = json.loads((run_dirs(workdir)[0] / "run.json").read_text())
+    args = ["env=pendulum", "experiment=smoke", "trainer.total_steps=120", "hydra.run.dir=run"]
+    cli([*args, "device=cpu"], workdir)
+    again = cli([*args, "device=auto"], workdir)  # the same directory, given another device
+    assert "already finished" in again.stdout  # accepted as the same run, not refused as another configuration
+    info = json.loads((workdir / "run" / "run.json").read_text())
     assert (info["device"], info["gpu"]) == ("cpu", None) and "device_resumed_on" not in info
     monkeypatch.setattr(torch.cuda, "get_device_name", lambda device=None: "NVIDIA H100 80GB HBM3")
-    record = RunInfo(run_dirs(workdir)[0] / "run.json")
+    record = RunInfo(workdir / "run" / "run.json")
     for device in ("cuda", "cuda", "cpu"):  # resumed on a GPU node, again there, then back on the CPU
         record.record_device(torch.device(device))
     assert record.data["device_resumed_on"] == [{"device": "cuda", "gpu": "NVIDIA H100 80GB HBM3"}]

@@ -98,12 +98,13 @@ def test_run_json_names_the_cpu_of_the_first_start_and_any_other_it_resumed_on(t
 
 def test_a_log_whose_header_is_not_utf8_is_refused_in_one_line_and_kept(tmp_path):
     from discor_platform.config.errors import ConfigError
-    from discor_platform.logging.csv_sink import CSVSink
+    from discor_platform.run_contract import check_contract
 
+    (tmp_path / "run.json").write_text("{}")
     path = tmp_path / "eval.csv"
     path.write_bytes(b"st\xffep,return_mean\n0,1.5\n")
-    with pytest.raises(ConfigError, match=r"eval.csv: its header line is damaged \(a byte that is not UTF-8\)"):
-        CSVSink(path)
+    with pytest.raises(ConfigError, match=r"damaged: eval.csv's header line has a byte that is not UTF-8"):
+        check_contract(tmp_path)
     assert path.read_bytes() == b"st\xffep,return_mean\n0,1.5\n"  # nothing lost
 
 

@@ -72,3 +72,19 @@ def test_a_device_replay_resumes_from_another_device_kinds_generator_state():
     fresh.load_state_dict(state)  # a CUDA generator's 16 bytes do not fit a CPU generator: kept fresh, no error
     assert torch.equal(fresh.data["obs"], dev.data["obs"])
     assert torch.equal(fresh.generator.get_state(), torch.Generator().manual_seed(1).get_state())
+
+
+def test_a_checkpoint_holds_a_resumed_window_beside_the_learners_new_metrics(tmp_path):
+    """A second stop signal in the window a resume began (a pre-emption soon after a requeue):
+    the window's first values are the checkpoint's, on the CPU, the next ones the learner's."""
+    from discor_platform.inprocess import build_loop, compose_run
+
+    loop, lanes = build_loop(compose_run(["experiment=smoke", "env=pendulum", "threads=1"]), tmp_path)
+    try:
+        loop.start()
+        loop._metrics["critic_loss"] = [torch.tensor(1.0), torch.empty((), device="meta")]
+        saved = loop.state_dict()["metrics"]["critic_loss"]
+        assert saved.device.type == "meta" and saved.shape == (2,)
+    finally:
+        for lane in lanes:
+            lane.close()

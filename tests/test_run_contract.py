@@ -40,7 +40,23 @@ DAMAGE = {
                             "checkpoints/step_abc is not a checkpoint folder"),
     "checkpoint a file": (lambda d: _as_file(next((d / "checkpoints").glob("step_*"))),
                           "is a file where a checkpoint folder belongs"),
+    "log header not utf-8": (lambda d: (d / "train.csv").write_bytes(b"st\xffep\r\n"),
+                             "train.csv's header line has a byte that is not UTF-8"),
 }
+
+
+def test_what_others_leave_beside_the_checkpoints_and_a_start_killed_before_run_json_are_no_damage(finished, tmp_path):
+    cwd = tmp_path / "cwd"
+    shutil.copytree(finished, cwd)
+    (run_dir,) = [p.parent for p in (cwd / "results" / "runs").rglob(".hydra")]
+    (run_dir / "checkpoints" / ".DS_Store").write_text("")  # a file manager's, not ours
+    assert "already finished" in cli(ARGS, cwd).stdout
+    (run_dir / "run.json").unlink()  # a first start killed before run.json, mid-way through .hydra/
+    (run_dir / ".hydra" / "config.yaml").write_text("")
+    for name in ("eval.csv", "train.csv"):
+        (run_dir / name).unlink()
+    shutil.rmtree(run_dir / "checkpoints")
+    assert "finished" in cli(ARGS, cwd).stdout  # starts over, .hydra/ written again
 
 
 @pytest.fixture(scope="module")

@@ -70,10 +70,6 @@ def _identity(cfg: dict) -> dict:
 
     ident = identity(cfg)
     ident.pop("seed", None)
-    # A report keeps runs started on different devices apart (their bits differ, as across CPU
-    # kinds), though a run directory may resume on another device (rundir._NOT_IDENTITY).
-    if "device" in cfg:
-        ident["device"] = cfg["device"]
     return ident
 
 

@@ -8,11 +8,11 @@ import sys
 from pathlib import Path
 from typing import Dict, List, Optional
 
-from discor_platform.config.errors import ConfigError
 from discor_platform.storage import remove_quietly, write_failure
 
 # Read back as UTF-8 with each byte that is not UTF-8 kept as a lone surrogate, so that a
-# damaged line can be named and dropped instead of failing the whole read.
+# damaged line can be named and dropped instead of failing the whole read; written the same way
+# (whatever the locale's encoding).
 READ = {"encoding": "utf-8", "errors": "surrogateescape", "newline": ""}
 
 
@@ -30,11 +30,8 @@ class CSVSink:
         remove_quietly(self.path.with_suffix(".csv.tmp"))  # left by a rewrite that failed
         self._fields: Optional[List[str]] = None
         if self.path.exists() and self.path.stat().st_size > 0:
-            with open(self.path, **READ) as f:
+            with open(self.path, **READ) as f:  # a damaged header was refused before (run_contract.py)
                 self._fields = next(csv.reader(f), None)
-            if self._fields is not None and _not_utf8("".join(self._fields)):
-                raise ConfigError(f"{self.path}: its header line is damaged (a byte that is not UTF-8); its rows "
-                                  "cannot be read back: move the file away to resume without it")
 
     def _rows(self) -> List[dict]:
         if not self.path.exists():
@@ -45,7 +42,7 @@ class CSVSink:
     def _rewrite(self, rows: List[dict]) -> None:
         tmp = self.path.with_suffix(".csv.tmp")
         try:
-            with open(tmp, "w", newline="") as f:
+            with open(tmp, "w", **READ) as f:
                 writer = csv.DictWriter(f, fieldnames=self._fields, restval="")
                 writer.writeheader()
                 writer.writerows(rows)
@@ -65,7 +62,7 @@ class CSVSink:
             self._fields += [k for k in row if k not in self._fields]
             self._rewrite(self._rows())
         try:  # a row torn by a full disk is dropped on resume (truncate_after)
-            with open(self.path, "a", newline="") as f:
+            with open(self.path, "a", **READ) as f:
                 csv.DictWriter(f, fieldnames=self._fields, restval="").writerow(row)
         except OSError as err:
             raise write_failure(self.path, err) from err
