@@ -220,12 +220,13 @@ class Accept:
         out = {}
         for first, then in (("cuda", "cpu"), ("cpu", "cuda")):
             with tempfile.TemporaryDirectory() as cwd:
-                proc = subprocess.Popen([sys.executable, "-m", "discor_platform", *self._run_args(first)], cwd=cwd,
-                                        env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                same_dir = ["hydra.run.dir=run"]  # the device names the run directory: resume this one
+                proc = subprocess.Popen([sys.executable, "-m", "discor_platform", *self._run_args(first), *same_dir],
+                                        cwd=cwd, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                 _wait_for(lambda: list(Path(cwd).rglob("checkpoints/step_*/COMPLETE")) or proc.poll() is not None)
                 proc.send_signal(signal.SIGTERM)
                 proc.communicate(timeout=300)
-                resumed = self.cli(self._run_args(then), cwd)
+                resumed = self.cli([*self._run_args(then), *same_dir], cwd)
                 assert "finished" in resumed.stdout, resumed.stdout[-2000:]
                 out[f"{first} -> {then}"] = "finished" + (" (resumed)" if "resuming" in resumed.stdout else "")
         return out
