@@ -70,11 +70,14 @@ class DeviceReplay:
     def scatter(self, arrays) -> None:
         """Write one staged add, its arrays now on the device in ``_mirror``'s order."""
         rows, *fields, seg_size = arrays
-        for v, a in zip(self.data.values(), fields):
-            v[rows] = a
+        self._write_rows(rows, fields)
         self.ring_sizes.copy_(seg_size)
         for tell in self.on_scatter:
             tell(rows)
+
+    def _write_rows(self, rows: torch.Tensor, fields) -> None:
+        for v, a in zip(self.data.values(), fields):  # in self.data's order, as _mirror staged them
+            v[rows] = a
 
     def _randint(self, high, n: int) -> torch.Tensor:
         """n integers uniform in [0, high) (high: an int, or a tensor of n bounds)."""

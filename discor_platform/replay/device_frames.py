@@ -49,9 +49,7 @@ class DeviceFrameReplay(DeviceReplay):
         self.frames[slots], self.owner[slots] = frames, owner
 
     def _scatter_rows(self, arrays) -> None:
-        rows, *fields = arrays
-        for v, a in zip(self.data.values(), fields):
-            v[rows] = a
+        self._write_rows(arrays[0], arrays[1:])
 
     def _stacks(self, ids: torch.Tensor) -> torch.Tensor:
         n = self.host.n_frames
