@@ -7,6 +7,9 @@
   disk full    a run on a 3 MB tmpfs fails in one line, leaves no temporary file and a valid
                run.json, and resumes identical once space is freed (needs root for mount)
   damaged runs the report lists every damaged run directory with its reason and still writes
+  damaged      a killed run's directory damaged one way per case: its re-run refuses in one line
+               and changes nothing
+  long         a diverging run, an evaluation episode that never ends, a 10^6-row report
 
 python benchmarks/robustness_survey.py [--kills 10] [--terms 3]   (~10 min on 2 cores)
 """
@@ -71,6 +74,32 @@ BAD_INPUTS = [
     ("path", ["hydra.run.dir={file}"]), ("path", ["hydra.run.dir=/proc/discor_run"]),
     ("path", ["hydra.run.dir={foreign}"]), ("path", ["hydra.run.dir={file}/below"]),
     ("path", ["-m", "hydra.sweep.dir={file}"]),
+    # round 2 (issue 33), and cases of the same kinds held back to check the fixes are general
+    ("non-finite", ["algo.actor_lr=inf"]), ("non-finite", ["algo.critic_lr=1e400"]),
+    ("non-finite", ["algo.alpha_lr=inf"]), ("non-finite", ["algo.init_alpha=inf"]),
+    ("non-finite", ["algo.target_entropy=nan"]), ("non-finite", ["env.reward_noise_std=inf"]),
+    ("non-finite", ["algo=per_sac", "algo.weighting.beta0=nan"]), ("non-finite", ["trainer.updates_per_step=inf"]),
+    ("unresolved", ["seed=${{oc.env:NOPE}}"]), ("unresolved", ["env.task=${{oc.env:NOPE}}"]),
+    ("unresolved", ["algo.actor_lr=${{algo.nope}}"]),
+    ("name", ["algo.weighting.name=per"]), ("name", ["algo.name=dqn"]),
+    ("name", ["algo=discor_sac", "algo.weighting.name=uniform"]),
+    ("action space", ["env=pendulum", "algo=dqn", "env.action_type=discrete"]),
+    ("action space", ["env=cartpole", "algo=sac", "env.action_type=continuous"]),
+    ("overflow", ["seed=18446744073709551616"]), ("overflow", ["threads=99999999999999999999"]),
+    ("overflow", ["threads=5000"]), ("overflow", ["seed=9223372036854775807", "seeds=2"]),
+    ("overflow", ["env.max_episode_steps=100000000000000000000"]),
+    ("overflow", ["trainer.eval_every=100000000000000000000"]),
+    ("memory", ["algo.replay_size=1000000000000"]), ("memory", ["algo.hidden_sizes=[100000000000]"]),
+    ("memory", ["algo.hidden_sizes=[100000,100000,100000]"]), ("memory", ["seeds=4", "algo.replay_size=100000000000"]),
+    ("wandb", ["logger=wandb", "logger.wandb_project=" + "p" * 300]),
+    ("wandb", ["logger=wandb", "logger.wandb_project=a/b"]), ("wandb", ["logger=wandb", "logger.wandb_entity=a#b"]),
+    ("bounds", ["algo.log_std_min=3"]), ("bounds", ["env=cartpole", "algo=dqn", "algo.eps_start=0.1", "algo.eps_end=0.5"]),
+    ("bounds", ["env=cartpole", "algo=dqn", "algo.rms_decay=1"]),
+    ("bounds", ["env=grid16onehot", "algo=fqi", "trainer=exact", "algo.min_project_steps=50",
+                "algo.max_project_steps=20"]),
+    ("sweep product", ["-m", "algo.batch_size=32,300", "algo.replay_size=1000000,100"]),
+    ("sweep product", ["-m", "algo=sac,discor_sac", "algo.weighting.tau_init=1,0"]),
+    ("sweep product", ["-m", "env=pendulum,cartpole", "algo=sac,dqn"]),
 ]
 
 
@@ -208,11 +237,100 @@ def damaged_runs():
                 f"with a reason {listed}/5; it says: {out.stdout.strip().splitlines()[-1] if out.stdout.strip() else ''}")
 
 
+def damaged_directories():
+    """A run killed once, then damaged in one way per case: its re-run must refuse in one line
+    (or, for a non-UTF-8 byte in a log, drop that line and resume), and lose nothing."""
+    cases = {
+        "checkpoints/ a file": lambda d: (_rmtree(d / "checkpoints"), (d / "checkpoints").write_text("x")),
+        "run.json a folder": lambda d: ((d / "run.json").unlink(), (d / "run.json").mkdir()),
+        "run.json torn": lambda d: (d / "run.json").write_text('{"status": "runn'),
+        "run.json empty": lambda d: (d / "run.json").write_text(""),
+        "config.yaml garbage": lambda d: (d / ".hydra" / "config.yaml").write_text(": : [\n"),
+        "config.yaml a list": lambda d: (d / ".hydra" / "config.yaml").write_text("[1, 2]\n"),
+        "eval.csv a folder": lambda d: ((d / "eval.csv").unlink(), (d / "eval.csv").mkdir()),
+        "a misnamed checkpoint": lambda d: (d / "checkpoints" / "latest").mkdir(),
+        "a changed log layout (trainer.mc_value_error=false)": None,
+    }
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, (what, damage) in enumerate(cases.items()):
+            cwd = Path(tmp) / f"case{i}"
+            cwd.mkdir()
+            proc = subprocess.Popen([sys.executable, "-m", "discor_platform", *RESUME_ARGS], cwd=cwd,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            while not list(cwd.rglob("checkpoints/step_*/COMPLETE")):
+                time.sleep(0.05)
+            proc.kill()
+            proc.communicate()
+            run = _run_dir(cwd) if list(cwd.rglob("run.json")) else next(cwd.rglob("checkpoints")).parent
+            extra = []
+            if damage is None:
+                extra = ["trainer.mc_value_error=false"]
+            else:
+                damage(run)
+            before = _snapshot(run)
+            out = _cli(RESUME_ARGS + extra, cwd)
+            lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+            problems = [p for p, bad in (("accepted", out.returncode == 0), ("traceback", "Traceback" in out.stderr),
+                                         (f"{len(lines)} stderr lines", len(lines) != 1),
+                                         ("changed the directory", _snapshot(run) != before)) if bad]
+            rows.append((what, problems, lines[-1] if lines else ""))
+    return rows
+
+
+def _rmtree(path: Path):
+    import shutil
+
+    shutil.rmtree(path)
+
+
+def _snapshot(run: Path):
+    return {str(p.relative_to(run)): (p.read_bytes() if p.is_file() else "dir") for p in sorted(run.rglob("*"))}
+
+
+def diverged_and_long():
+    """A run that diverges, an evaluation episode that never ends, a report over 10^6 rows."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "div").mkdir()
+        out = _cli(TINY + ["env=pendulum", "algo.critic_lr=1e30"], tmp / "div")
+        info = json.loads(_run_dir(tmp / "div").joinpath("run.json").read_text())
+        said = [ln for ln in out.stderr.splitlines() if "diverged" in ln]
+        diverged = f"exit {out.returncode}, run.json {info.get('status')!r} at {info.get('diverged')}, said: {said[:1]}"
+        (tmp / "long").mkdir()
+        try:
+            long = _cli(TINY + ["env=pendulum", "env.max_episode_steps=1000000000000", "trainer.total_steps=200",
+                                "trainer.eval_every=100", "trainer.warmup_steps=100"], tmp / "long", timeout=90)
+            err = long.stderr
+        except subprocess.TimeoutExpired as stop:
+            err = (stop.stderr or b"").decode() if isinstance(stop.stderr, bytes) else (stop.stderr or "")
+        progress = [ln for ln in err.splitlines() if "has run" in ln]
+        long = f"{len(progress)} progress lines in 90 s, the first: {progress[:1]}"
+        runs = tmp / "big" / "runs" / "pendulum" / "sac" / "seed0"
+        (runs / ".hydra").mkdir(parents=True)
+        (runs / ".hydra" / "config.yaml").write_text("seed: 0\nalgo: {name: sac, weighting: {name: uniform}}\n"
+                                                     "env: {name: pendulum, suite: classic}\n")
+        (runs / "run.json").write_text(json.dumps({"status": "finished"}))
+        import numpy as np
+        import pandas as pd
+
+        n = 1_000_000
+        pd.DataFrame({"step": np.arange(n) * 10, "task": "pendulum", "episodes": 5,
+                      "return_mean": np.random.default_rng(0).normal(size=n), "return_std": 0.0,
+                      "success_rate": ""}).to_csv(runs / "eval.csv", index=False)
+        t0 = time.time()
+        rep = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp / "big" / "runs"), "--out",
+                              str(tmp / "big" / "report")], capture_output=True, text=True)
+        stages = [ln for ln in rep.stderr.splitlines() if ln.endswith("...")]
+        big = f"exit {rep.returncode} in {time.time() - t0:.0f} s, {len(stages)} progress lines"
+        return diverged, long, big
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--kills", type=int, default=10)
     parser.add_argument("--terms", type=int, default=3)
-    parser.add_argument("--only", choices=["inputs", "resume", "disk", "report"])
+    parser.add_argument("--only", choices=["inputs", "resume", "disk", "report", "damaged", "long"])
     parser.add_argument("--seed", type=int, default=0)
     a = parser.parse_args()
     os.chdir(ROOT)
@@ -237,6 +355,16 @@ def main():
         print("disk full:", disk_full())
     if a.only in (None, "report"):
         print("damaged runs:", damaged_runs())
+    if a.only in (None, "damaged"):
+        rows = damaged_directories()
+        print(f"damaged run directories refused in one line, nothing changed: {sum(not r[1] for r in rows)} / {len(rows)}")
+        for what, problems, last in rows:
+            print(f"  {'ok' if not problems else 'NOT CLEAN: ' + ', '.join(problems)} ({what}): {last[:160]}")
+    if a.only in (None, "long"):
+        diverged, long, big = diverged_and_long()
+        print("diverging run:", diverged)
+        print("endless evaluation episode:", long)
+        print("report over a 10^6-row eval.csv:", big)
 
 
 if __name__ == "__main__":

@@ -35,6 +35,7 @@ def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo |
                 print(f"discor_platform: run diverged at step {d.get('step')} ({d.get('quantity')}), nothing to do "
                       f"(remove it to train it again): {run_dir}")
             return None
+        rundir.check_log_layout(run_dir, cfg)
     else:
         rundir.check_foreign(run_dir)
     return info

@@ -17,14 +17,43 @@ from discor_platform.analysis.collect import collect, config_names, differences,
 from discor_platform.analysis.tidy_file import write_evaluations
 
 
+# Above this many evaluation rows the report says what it is doing (a 10^6-row table takes ~20 s).
+LONG_INPUT_ROWS = 100_000
+
+
+class _Isolated:
+    """Draws each figure on its own: one that fails (a run's odd value, a matplotlib error) is
+    listed in the dashboard with its reason, and the rest of the report is still written."""
+
+    def __init__(self):
+        self.failed: List[dict] = []
+
+    def __call__(self, what: str, draw, *args, default=None, **kwargs):
+        import matplotlib.pyplot as plt
+
+        try:
+            return draw(*args, **kwargs)
+        except Exception as err:  # noqa: BLE001 (any failure of one figure; listed, not raised)
+            plt.close("all")
+            reason = str(err).splitlines()[0] if str(err) else "no message"
+            self.failed.append({"path": what, "reason": f"{type(err).__name__}: {reason}"})
+            print(f"discor_platform.report: warning: figure '{what}' not drawn ({type(err).__name__}: {reason})",
+                  file=sys.stderr)
+            return default
+
+
 def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False,
            nontrivial: float = 0.0, compress: bool = False) -> Path:
     runs, skipped = collect(paths)
+    say = _progress(quiet)
     out = Path(out)
     fig_dir = out / "figures"
     shutil.rmtree(fig_dir, ignore_errors=True)  # idempotent: figures of vanished runs go too
     out.mkdir(parents=True, exist_ok=True)
     table = tidy_eval(runs)
+    long_input = len(table) > LONG_INPUT_ROWS
+    if long_input:
+        say(f"{len(table):,} evaluation rows from {len(runs)} runs: writing the tidy table")
     write_evaluations(table, out, compress)
     train = tidy_train(runs)
     figs, summary_md, finals = [], "no finished evaluations yet\n", {}
@@ -32,11 +61,23 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
     style = Style(list(config_names(runs).values()),
                   {r.label["env"]: x_unit(r.label["suite"], str(r.config.get("trainer.source", "online"))) for r in runs})
 
+    safe = _Isolated()
+
     def grid(file, caption):
         if file:
             figs.append({"file": file, "caption": caption})
 
+    def per_env(what, draw, frame, *args, caption, **kwargs):
+        """One figure per environment, each drawn on its own (a failure costs that panel only)."""
+        parts = frame.groupby("env") if "env" in frame else [("*", frame)]
+        for env, part in parts:
+            for env, f in safe(f"{env}: {what}", draw, part, *args, default={}, **kwargs).items():
+                figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": caption(env)})
+
+    suite_of = {r.label["env"]: r.label["suite"] for r in runs}
     if not table.empty:
+        if long_input:
+            say("aggregating over seeds")
         curves = agg.learning_curves(table, metric)
         final = agg.final_scores(table, metric)
         summ = agg.summary(final)
@@ -47,51 +88,56 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         summary_md = agg.summary_markdown(summ, metric)
         (out / "summary.md").write_text(summary_md)
         finals = {(r.config_id, int(r.seed)): r.value for r in final.itertuples()}
-        suite_of = {r.label["env"]: r.label["suite"] for r in runs}
-        main_grid = panels.curve_grid(curves, metric, fig_dir, style, f"grid_curve_{metric}")
+        if long_input:
+            say("drawing the figures")
+        main_grid = safe(f"grid_curve_{metric}", panels.curve_grid, curves, metric, fig_dir, style,
+                         f"grid_curve_{metric}")
         grid(main_grid, f"{metric}: every environment")
-        grid(panels.final_grid(summ, metric, fig_dir, style, f"grid_final_{metric}"), f"final {metric}: every environment")
+        grid(safe(f"grid_final_{metric}", panels.final_grid, summ, metric, fig_dir, style, f"grid_final_{metric}"),
+             f"final {metric}: every environment")
         svg = main_grid is None  # several environments: the grids hold each panel in vector, the dashboard its PNG
-        for env, f in figures.learning_curves(curves, metric, fig_dir, style, svg=svg).items():
-            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: learning curves"})
-        for env, f in figures.final_bars(summ, metric, fig_dir, style, svg=svg).items():
-            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric}"})
+        per_env("learning curves", figures.learning_curves, curves, metric, fig_dir, style, svg=svg,
+                caption=lambda env: f"{env}: learning curves")
+        per_env(f"final {metric}", figures.final_bars, summ, metric, fig_dir, style, svg=svg,
+                caption=lambda env: f"{env}: final {metric}")
         for extra in extra_metrics(runs):
             e_curves = agg.learning_curves(table, extra)
             e_summary = agg.summary(agg.final_scores(table, extra))
             e_summary.to_csv(out / f"summary_{extra}.csv", index=False)
-            curve_grid = panels.curve_grid(e_curves, extra, fig_dir, style, f"grid_curve_{extra}")
+            curve_grid = safe(f"grid_curve_{extra}", panels.curve_grid, e_curves, extra, fig_dir, style,
+                              f"grid_curve_{extra}")
             grid(curve_grid, f"{extra}: every environment")
-            grid(panels.final_grid(e_summary, extra, fig_dir, style, f"grid_final_{extra}"),
-                 f"final {extra}: every environment")
+            grid(safe(f"grid_final_{extra}", panels.final_grid, e_summary, extra, fig_dir, style,
+                      f"grid_final_{extra}"), f"final {extra}: every environment")
             if e_summary["env"].nunique() > 1:
-                figs.append({"file": figures.mean_over_envs_bars(e_summary, extra, fig_dir, style),
-                             "caption": f"final {extra}, mean over environments"})
+                grid(safe(f"final {extra}, mean over environments", figures.mean_over_envs_bars, e_summary, extra,
+                          fig_dir, style), f"final {extra}, mean over environments")
             if curve_grid:  # several environments: their grids show every panel (a report stays small)
                 continue
-            for env, f in figures.learning_curves(e_curves, extra, fig_dir, style, prefix=f"curve_{extra}").items():
-                figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: {extra}"})
-            for env, f in figures.final_bars(e_summary, extra, fig_dir, style, prefix=f"final_{extra}").items():
-                figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {extra}"})
-        for f, caption in panels.error_tracking(table, fig_dir, style):
+            per_env(extra, figures.learning_curves, e_curves, extra, fig_dir, style, prefix=f"curve_{extra}",
+                    caption=lambda env, extra=extra: f"{env}: {extra}")
+            per_env(f"final {extra}", figures.final_bars, e_summary, extra, fig_dir, style, prefix=f"final_{extra}",
+                    caption=lambda env, extra=extra: f"{env}: final {extra}")
+        for f, caption in safe("error tracking", panels.error_tracking, table, fig_dir, style, default=[]):
             figs.append({"file": f, "caption": caption})
-        for env, f in figures.per_task_bars(table, metric, fig_dir, style).items():
-            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: final {metric} per task"})
-        for env, f in figures.discor_diagnostics(train, fig_dir, style).items():
-            figs.append({"file": f, "env": env, "suite": suite_of[env], "caption": f"{env}: DisCor temperature and ESS"})
+        per_env(f"final {metric} per task", figures.per_task_bars, table, metric, fig_dir, style,
+                caption=lambda env: f"{env}: final {metric} per task")
+        per_env("DisCor temperature and ESS", figures.discor_diagnostics, train, fig_dir, style,
+                caption=lambda env: f"{env}: DisCor temperature and ESS")
         matrices = agg.score_matrices(final)
         if matrices:
             matrices = {style.label[k]: v for k, v in matrices.items()}
             point, interval, poi = agg.rliable_aggregates(matrices)
             n_runs, n_tasks = next(iter(matrices.values())).shape
             by_label = {style.label[c]: col for c, col in style.colour.items()}
-            figs.append({"file": figures.aggregate_intervals(point, interval, n_runs, n_tasks, fig_dir, by_label),
-                         "caption": "IQM and mean of min-max normalised final scores across tasks"})
-            figs.append({"file": figures.performance_profiles(matrices, fig_dir, by_label),
-                         "caption": "performance profiles"})
+            caption = "IQM and mean of min-max normalised final scores across tasks"
+            grid(safe(caption, figures.aggregate_intervals, point, interval, n_runs, n_tasks, fig_dir, by_label),
+                 caption)
+            grid(safe("performance profiles", figures.performance_profiles, matrices, fig_dir, by_label),
+                 "performance profiles")
             if poi:
-                figs.append({"file": figures.probability_of_improvement(poi, fig_dir),
-                             "caption": "probability of improvement of DisCor"})
+                grid(safe("probability of improvement", figures.probability_of_improvement, poi, fig_dir),
+                     "probability of improvement of DisCor")
     names, differs = config_names(runs), differences(runs)
     rows = []
     for r in runs:
@@ -106,12 +152,20 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
                  "reason": "at step {step}: {quantity} not finite".format(**r.info.get("diverged", {"step": "?", "quantity": "?"}))}
                 for r in runs if r.status == "diverged"]
     index = dashboard.write(out, rows, figs, listed, summary_md, title or f"discor_platform results: {out.name}",
-                            partly_read=partly, diverged=diverged)
+                            partly_read=partly, diverged=diverged, failed_figures=safe.failed)
     if not quiet:
         also = f" ({len(partly)} partly read)" if partly else ""
         also += f" ({len(diverged)} diverged)" if diverged else ""
+        also += f" ({len(safe.failed)} figures not drawn)" if safe.failed else ""
         print(f"discor_platform.report: {len(runs)} runs{also}, {len(skipped)} skipped -> {index}")
     return index
+
+
+def _progress(quiet: bool):
+    def say(message: str) -> None:
+        if not quiet:
+            print(f"discor_platform.report: {message} ...", file=sys.stderr, flush=True)
+    return say
 
 
 def main(argv: Optional[List[str]] = None) -> int:

@@ -15,7 +15,8 @@ from discor_platform import run_lock, rundir, threads
 from discor_platform.checkpoint import Checkpointer
 from discor_platform.config.errors import ConfigError
 from discor_platform.config.validate import validate
-from discor_platform.device import check_in_job
+from discor_platform.config.memory import check_memory
+from discor_platform.device import check_in_job, resolve
 from discor_platform.envs import check_action_space
 from discor_platform.fused_trainer import FusedTrainer, SeedView
 from discor_platform.replay import staging
@@ -30,6 +31,7 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
     validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
     check_in_job(str(cfg.device), bool(cfg.deterministic))
     check_action_space(cfg.env)  # before a run directory is written
+    check_memory_here(cfg)
     runs = _runs(cfg, hydra_cfg)
     plan = _plan(runs)  # refusals and finished runs leave no lock file
     if plan is None:
@@ -39,6 +41,15 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         if plan is None:
             return "already finished"
         return _train(cfg, hydra_cfg, *plan)
+
+
+def check_memory_here(cfg: DictConfig) -> None:
+    """The memory check on the node that trains (a SLURM job's node, not the login node)."""
+    import torch
+
+    device = resolve(str(cfg.device))
+    gpu = torch.cuda.get_device_properties(device).total_memory if device.type == "cuda" else None
+    check_memory(cfg, device.type, gpu)
 
 
 def _runs(cfg: DictConfig, hydra_cfg):

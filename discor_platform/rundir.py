@@ -21,6 +21,8 @@ _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.ke
 # Part of a run's name (device=cpu,cuda are two runs), but a run directory may be resumed with
 # another: a GPU checkpoint on a CPU node continues the run (rng_state.py), run.json lists its devices.
 RESUMES_ELSEWHERE = ("device",)
+# Outside the identity (they change no result), but they decide a log's columns: a resume keeps them.
+SHAPES_LOGS = {"trainer.mc_value_error": "eval.csv"}
 
 
 def _override_key(override: str) -> str:
@@ -119,6 +121,17 @@ def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
         raise ConfigError(f"run directory {run_dir} was made by a different configuration "
                           f"({'; '.join(diff[:3])}{'; ...' if len(diff) > 3 else ''}); "
                           f"pass another hydra.run.dir or remove that directory")
+
+
+def check_log_layout(run_dir: Path, cfg: DictConfig) -> None:
+    """A run that will write more rows keeps its logs' columns (a finished one writes none)."""
+    saved = OmegaConf.load(run_dir / ".hydra" / "config.yaml")
+    for key, log in SHAPES_LOGS.items():
+        was, now = OmegaConf.select(saved, key), OmegaConf.select(cfg, key)
+        if was is not None and was != now:
+            raise ConfigError(f"{run_dir} was made with {key}={str(was).lower()}, which decides the columns of its "
+                              f"{log}; resume it with {key}={str(was).lower()}, or pass another hydra.run.dir for "
+                              f"{key}={str(now).lower()}")
 
 
 def check_foreign(run_dir: Path) -> None:

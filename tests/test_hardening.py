@@ -17,12 +17,37 @@ REFUSED = {
     # ran uniform and recorded per: the name must be the group's
     "algo.weighting.name=per": "algo.weighting.name=per but algo/weighting=uniform's settings are loaded",
     "algo.name=dqn": "algo.name=dqn but algo=sac's settings are loaded",
+    # overflow in torch.manual_seed / torch.set_num_threads
+    "seed=18446744073709551616": "seed=18446744073709551616 does not fit a 64-bit integer",
+    "threads=99999999999999999999": "threads=99999999999999999999 does not fit a 64-bit integer",
+    "threads=5000": "threads must be in [0, 1024]",
+    "seed=9223372036854775807 seeds=2": "trains seed 9223372036854775808, which does not fit a 64-bit integer",
+    "trainer.total_steps=9223372036854775808": "does not fit a 64-bit integer",
+    "env.max_episode_steps=100000000000000000000": "env.max_episode_steps=100000000000000000000 does not fit a 64-bit",
+    # more memory than the machine has, before anything is allocated
+    "algo.replay_size=1000000000000": "algo.replay_size=1000000000000, algo.hidden_sizes=[32, 32], algo.batch_size=32, "
+                                      "1 seed(s) needs at least",
+    "algo.hidden_sizes=[100000000000]": "needs at least",
+    "seeds=4 algo.replay_size=100000000000": "4 seed(s) needs at least",
+    "algo.replay_size=1e12": "bad value for 'algo.replay_size'",
+    # wandb refuses these names at its first call, after training began
+    "logger=wandb logger.wandb_project=" + "p" * 300: "logger.wandb_project must be 1 to 128 characters",
+    "logger=wandb logger.wandb_project=a/b": "without any of / \\ # ? % : (wandb's rule), got 3 characters with /",
+    # inconsistent pairs of bounds
+    "algo.log_std_min=3": "algo.log_std_min (3.0) must be < algo.log_std_max (2.0)",
+    "env=cartpole algo=dqn algo.eps_start=0.1 algo.eps_end=0.5": "algo.eps_end (0.5) must be <= algo.eps_start (0.1)",
+    "env=cartpole algo=dqn algo.rms_decay=1": "algo.rms_decay must be in [0, 1)",
+    "env=grid16onehot algo=fqi trainer=exact algo.min_project_steps=50 algo.max_project_steps=20":
+        "algo.min_project_steps (50) must be in [0, algo.max_project_steps (20)]",
+    # a sweep whose one-at-a-time variations pass, and one combination does not
+    "-m algo.batch_size=32,300 algo.replay_size=1000000,100": "algo.replay_size (100) must be >= algo.batch_size (300)",
 }
 
 
 @pytest.mark.parametrize("override", list(REFUSED))
 def test_refused_in_one_line_before_anything_is_written(workdir, override):
-    out = cli(["env=pendulum", "experiment=smoke", "trainer.total_steps=120", *override.split()], workdir, check=False)
+    env = [] if "env=" in override.replace("env.", "") else ["env=pendulum"]
+    out = cli([*env, "experiment=smoke", "trainer.total_steps=120", *override.split()], workdir, check=False)
     assert out.returncode != 0
     lines = [line for line in out.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("discor_platform: error: ") and REFUSED[override] in lines[0], \
@@ -74,3 +99,35 @@ def test_a_config_string_with_mathtext_is_a_plain_label_and_the_report_is_whole(
     assert "2 runs" in out.stdout and "Traceback" not in out.stderr
     index = (tmp_path / "report" / "index.html").read_text()
     assert r"$\notacommand{x}$" in index  # the name as it is, escaped for HTML (nothing to escape here)
+
+
+def test_an_evaluation_episode_that_does_not_end_says_so(monkeypatch, capsys):
+    """env.max_episode_steps=10**12 on an env that never ends: the first evaluation runs, and says so."""
+    import gymnasium as gym
+    import numpy as np
+
+    from discor_platform.evaluation import episodes
+
+    class Endless(gym.Env):
+        observation_space, action_space = gym.spaces.Box(-1, 1, (1,)), gym.spaces.Box(-1, 1, (1,))
+
+        def reset(self, seed=None, options=None):
+            return np.zeros(1, np.float32), {}
+
+        def step(self, action):
+            self.steps = getattr(self, "steps", 0) + 1
+            return np.zeros(1, np.float32), 0.0, False, self.steps >= 2500, {}
+
+    class Still:
+        def act(self, obs, deterministic, step):
+            return np.zeros((len(obs), 1), np.float32)
+
+    class Spec:
+        tasks, has_success, max_episode_steps = ["endless"], False, 10 ** 12
+
+    monkeypatch.setattr(episodes, "LONG_EPISODE", 1000)
+    rows = episodes.EpisodeEvaluator(lambda i: Endless(), Spec(), 0, 1).evaluate(Still(), step=300)
+    said = [line for line in capsys.readouterr().err.splitlines() if line]
+    assert said == [f"discor_platform: evaluation at step 300: episode 1 of 1 has run {n} steps and not ended "
+                    "(env.max_episode_steps=1000000000000)" for n in ("1,000", "2,000")]
+    assert rows[0]["return_mean"] == 0.0

@@ -190,3 +190,22 @@ def test_an_exact_fqi_run_saved_with_its_old_keys_still_resumes(tmp_path):
     config.write_text(yaml.safe_dump(saved))
     proc = cli(args, tmp_path, check=False)
     assert proc.returncode == 2 and "(algo.alpha: 0.01 -> 0.1)" in proc.stderr
+
+
+def test_a_resume_that_would_change_a_logs_columns_is_refused_and_a_finished_run_is_not(reference, tmp_path):
+    """trainer.mc_value_error is no part of a run's identity, but it decides eval.csv's mc_* columns."""
+    proc = _start(tmp_path, ARGS)
+    _wait_for_checkpoint(tmp_path, proc)
+    proc.kill()
+    proc.communicate()
+    (run_dir,) = run_dirs(tmp_path)
+    before = {p: p.read_bytes() for p in run_dir.rglob("*") if p.is_file()}
+    out = cli(ARGS + ["trainer.mc_value_error=false"], tmp_path, check=False)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert (f"discor_platform: error: {run_dir} was made with trainer.mc_value_error=true, which decides the columns "
+            "of its eval.csv; resume it with trainer.mc_value_error=true") in out.stderr
+    assert {p: p.read_bytes() for p in run_dir.rglob("*") if p.is_file()} == before
+    cli(ARGS, tmp_path)  # the run's own value resumes it, to the uninterrupted run's log
+    assert (run_dir / "eval.csv").read_text() == (reference / "eval.csv").read_text()
+    done = cli(ARGS + ["trainer.mc_value_error=false"], tmp_path)  # finished: nothing will be written
+    assert "already finished, nothing to do" in done.stdout

@@ -47,13 +47,44 @@ def per_run_curve(table: pd.DataFrame, metric: str) -> pd.DataFrame:
 
 
 def learning_curves(table: pd.DataFrame, metric: str) -> pd.DataFrame:
+    """Mean and bootstrap CI over seeds at every (env, configuration, step). Groups of the
+    same seed count share bootstrap_ci's resample indices (one fixed seed), so they are
+    resampled together: a 10^6-row eval.csv takes seconds, not minutes, with the same numbers."""
     runs = per_run_curve(table, metric)
-    rows = []
-    for (env, _, config, step), g in runs.groupby(["env", "config_id", "config", "step"]):
-        lo, hi = bootstrap_ci(g["value"].to_numpy())
-        rows.append({"env": env, "config": config, "step": step, "mean": g["value"].mean(), "ci_low": lo,
-                     "ci_high": hi, "n_seeds": g["seed"].nunique()})
-    return pd.DataFrame(rows)
+    keys = ["env", "config_id", "config", "step"]
+    runs = runs.sort_values(keys, kind="stable")  # groupby's order; seeds keep theirs inside a group
+    code = runs.groupby(keys, sort=False).ngroup().to_numpy()
+    starts = np.flatnonzero(np.r_[True, code[1:] != code[:-1]])
+    sizes = np.diff(np.r_[starts, len(code)])
+    values = runs["value"].to_numpy(float)
+    mean, lo, hi = np.empty(len(starts)), np.empty(len(starts)), np.empty(len(starts))
+    for n in np.unique(sizes):
+        which = np.flatnonzero(sizes == n)
+        block = values[starts[which][:, None] + np.arange(n)]            # [groups, n seeds]
+        clean = ~np.isnan(block).any(axis=1)
+        mean[which[clean]] = block[clean].mean(axis=1)
+        lo[which[clean]], hi[which[clean]] = _bootstrap_rows(block[clean])
+        for g in which[~clean]:  # a seed without a value: the mean skips it, the interval is NaN
+            row = block[g == which][0]
+            mean[g] = pd.Series(row).mean()
+            lo[g], hi[g] = bootstrap_ci(row)
+    first = runs.iloc[starts]
+    return pd.DataFrame({"env": first["env"].to_numpy(), "config": first["config"].to_numpy(),
+                         "step": first["step"].to_numpy(), "mean": mean, "ci_low": lo, "ci_high": hi,
+                         "n_seeds": sizes})
+
+
+def _bootstrap_rows(block: np.ndarray, chunk: int = 512):
+    """bootstrap_ci of every row of ``block`` (rows of one length), in chunks of rows."""
+    n = block.shape[1]
+    if len(block) == 0 or n < 2:
+        return block[:, 0].copy() if n else np.empty(0), block[:, 0].copy() if n else np.empty(0)
+    idx = np.random.default_rng(BOOTSTRAP_SEED).integers(0, n, size=(BOOTSTRAP_REPS, n))
+    lo, hi = np.empty(len(block)), np.empty(len(block))
+    for i in range(0, len(block), chunk):
+        stats = block[i:i + chunk][:, idx].mean(axis=2)                  # [rows, reps]
+        lo[i:i + chunk], hi[i:i + chunk] = np.quantile(stats, [(1 - CI) / 2, 1 - (1 - CI) / 2], axis=1)
+    return lo, hi
 
 
 def final_scores(table: pd.DataFrame, metric: str) -> pd.DataFrame:

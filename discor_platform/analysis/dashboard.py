@@ -53,7 +53,7 @@ def _options(name: str, values) -> str:
 
 
 def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_md: str, title: str,
-          partly_read: List[dict] = (), diverged: List[dict] = ()) -> Path:
+          partly_read: List[dict] = (), diverged: List[dict] = (), failed_figures: List[dict] = ()) -> Path:
     rows = []
     for r in runs:
         rel = os.path.relpath(r["path"], out)
@@ -75,6 +75,8 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in diverged) + "</ul>") if diverged else ""
     partly_html = ("<h2>Partly read</h2><ul id=\"partly-read\">" + "".join(
         f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in partly_read) + "</ul>") if partly_read else ""
+    failed_html = ("<h2>Figures not drawn</h2><ul id=\"failed-figures\">" + "".join(
+        f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in failed_figures) + "</ul>") if failed_figures else ""
     page = f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title><style>{_STYLE}</style></head>
 <body><h1>{_e(title)}</h1>
@@ -87,7 +89,7 @@ statistic; configurations that differ in anything but the seed are never pooled.
 <h2>Runs</h2><table id="runs"><thead><tr><th>experiment</th><th>env</th><th>configuration</th><th>seed</th>
 <th>status</th><th>last step</th><th>final value</th><th>differs from siblings</th><th>directory</th><th>config</th>
 </tr></thead><tbody>{"".join(rows)}</tbody></table>
-<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>{diverged_html}{partly_html}
+<h2>Skipped</h2><ul id="skipped">{skipped_html}</ul>{diverged_html}{partly_html}{failed_html}
 <script>{_SCRIPT}</script></body></html>
 """
     path = out / "index.html"

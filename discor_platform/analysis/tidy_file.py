@@ -23,7 +23,7 @@ def shard_name(env: str) -> str:
 def write_evaluations(table: pd.DataFrame, out: Path, compress: bool) -> Path:
     """Write ``table`` (run_dir made relative to ``out``: no machine's paths) and remove the other form."""
     out = Path(out)
-    table = table.assign(run_dir=[os.path.relpath(p, out) for p in table["run_dir"]])
+    table = table.assign(run_dir=table["run_dir"].map({p: os.path.relpath(p, out) for p in table["run_dir"].unique()}))
     for stale in (out / "evaluations.csv.gz", out / (SHARDS if not compress else PLAIN)):  # earlier forms
         if stale.is_dir():
             shutil.rmtree(stale)

@@ -2,29 +2,32 @@
 a command asks for and check it, so a bad input costs no compute and overwrites nothing."""
 from __future__ import annotations
 
+import copy
 import dataclasses
 import importlib.util
+import itertools
 import os
 import re
 import sys
+from collections import OrderedDict
 from pathlib import Path
 from typing import Iterable, List
+
+import numpy as np
 
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.types import RunMode
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, MissingConfigException, OverrideParseException
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict, read_write
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from discor_platform.config.errors import ConfigError, suggest, unknown_key
+from discor_platform.config.memory import check_memory
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
 from discor_platform.envs import check_action_space
-
-# Composing the search path costs little; validating a product of sweeps could not.
-_MAX_COMPOSITIONS = 64
 
 
 def _is_user_group(group: str) -> bool:
@@ -109,25 +112,84 @@ def _check_groups(parsed, search=()) -> None:
         _require_options(key, values, options)
 
 
-def _compositions(parsed) -> List[List[str]]:
-    """The base combination (first value of every sweep) plus each sweep value once."""
-    fixed, sweeps = [], []
+def sweep_lists(parsed) -> "OrderedDict[str, List[str]]":
+    """Each key's values, as Hydra's BasicSweeper lists them (a preset's hydra.sweeper.params
+    first, then the command line; the later of one key wins): their product is the jobs.
+    A glob or other sweep that only Hydra can expand is left to each job's own check."""
+    lists: "OrderedDict[str, List[str]]" = OrderedDict()
     for ov in parsed:
-        key = ov.input_line.split("=", 1)[0]
+        key = ov.get_key_element()
         if ov.is_sweep_override():
             try:
-                values = list(ov.sweep_string_iterator())
-            except Exception:  # glob and other sweeps Hydra expands itself
-                continue
-            sweeps.append([f"{key}={v}" for v in values])
+                lists[key] = [f"{key}={v}" for v in ov.sweep_string_iterator()]
+            except Exception:  # noqa: BLE001 (glob and other sweeps Hydra expands itself)
+                lists.pop(key, None)
         else:
-            fixed.append(ov.input_line)
-    base = [s[0] for s in sweeps]
-    combos = [fixed + base]
-    for i, s in enumerate(sweeps):
-        for v in s[1:]:
-            combos.append(fixed + base[:i] + [v] + base[i + 1:])
-    return combos[:_MAX_COMPOSITIONS]
+            lists[key] = [ov.input_line]
+    return lists
+
+
+class _Jobs:
+    """Every job of a command, composed once per choice of config groups (and of the values
+    that cannot be laid on a composed config); swept values are then set on a copy, as Hydra
+    sets a value override after composing (OmegaConf.update, merge)."""
+
+    def __init__(self, lists, searchpath: List[str]):
+        self.lists, self.searchpath = lists, searchpath
+        self.swept = {k for k, v in lists.items() if len(v) > 1 and self._overlaid(k, v)}
+        self._composed, self._values = {}, {}
+
+    @staticmethod
+    def _overlaid(key: str, values: List[str]) -> bool:
+        if key.startswith(("+", "~", "hydra")) or is_user_group(key.lstrip("+~")):
+            return False
+        parsed = OverridesParser.create().parse_overrides(values)
+        return all(not isinstance(ov.value(), dict) for ov in parsed)
+
+    def __len__(self) -> int:
+        return int(np.prod([len(v) for v in self.lists.values()])) if self.lists else 1
+
+    def __iter__(self):
+        for job in itertools.product(*self.lists.values()):
+            yield list(job), self.compose(list(job))
+
+    def _base(self, job: List[str]) -> tuple:
+        return tuple(o for k, o in zip(self.lists, job) if k not in self.swept)
+
+    def seed(self, job: List[str], composed) -> None:
+        """``composed``: the job composed with Hydra's node (compose's return_hydra_config),
+        which compose without it drops the same way. Its swept values are set again per job."""
+        cfg = copy.deepcopy(composed)
+        with read_write(cfg), open_dict(cfg):
+            del cfg["hydra"]
+        self._composed[self._base(job)] = cfg
+
+    def compose(self, job: List[str]):
+        keys = list(self.lists)
+        base = self._base(job)
+        if base not in self._composed:
+            self._composed[base] = _compose(self.searchpath + list(base))
+        cfg = copy.deepcopy(self._composed[base])
+        for key, override in zip(keys, job):
+            if key in self.swept:
+                if override not in self._values:
+                    self._values[override] = OverridesParser.create().parse_overrides([override])[0].value()
+                try:
+                    OmegaConf.update(cfg, key, self._values[override], merge=True)
+                except OmegaConfBaseException:  # Hydra's own message for the bad value
+                    return _compose(self.searchpath + job)
+        return cfg
+
+
+def _compose(overrides: List[str], hydra: bool = False):
+    try:
+        return compose("config", overrides=overrides, return_hydra_config=hydra)
+    except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
+        raise ConfigError(_one_line(err)) from None
+
+
+# A sweep with more jobs than this says that it is checking them (~15 ms a job, 0.25 s a composition).
+_SAY_CHECKING = 100
 
 
 def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
@@ -180,24 +242,38 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
-        mode = [o for o in overrides if o.lstrip("+~").startswith("hydra.mode=")]
+        mode = [o for o in overrides if o.lstrip("+~").startswith(("hydra.mode=", "hydra.sweeper."))]
+        # The preset's own sweep (hydra.sweeper.params) joins the command line's in a multirun.
+        # Read from the command line's first job (its sweeps' first values).
+        first = [values[0] for values in sweep_lists(parsed).values()]
+        run_cfg = _compose(searchpath + first + mode, hydra=True)
+        multirun = multirun or run_cfg.hydra.mode == RunMode.MULTIRUN
+        params = [f"{k}={v}" for k, v in (run_cfg.hydra.sweeper.get("params") or {}).items()] if multirun else []
+        try:
+            preset = OverridesParser.create().parse_overrides(params)
+        except OverrideParseException as err:
+            raise ConfigError(f"cannot parse the preset's hydra.sweeper.params: {str(err).splitlines()[0]}") from None
+        lists = sweep_lists(preset + parsed)
+        jobs = _Jobs(lists, searchpath)
+        if not preset:  # the first job is composed already (a single run composes once)
+            jobs.seed(first, run_cfg)
+        if len(jobs) > _SAY_CHECKING:
+            print(f"discor_platform: checking the {len(jobs)} jobs of this sweep before the first starts",
+                  file=sys.stderr, flush=True)
         devices, checked_envs = set(), set()
-        for i, combo in enumerate(_compositions(parsed)):
-            try:
-                cfg = compose("config", overrides=searchpath + combo)
-            except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
-                raise ConfigError(_one_line(err)) from None
+        for i, (job, cfg) in enumerate(jobs):
             validate(cfg)
+            if not slurm:  # a SLURM job's node checks its own memory (run.py)
+                check_memory(cfg, "cpu" if str(cfg.device) == "cpu" else "cuda")
             env_kind = (cfg.env.suite, cfg.env.get("id"), cfg.env.action_type)
             if env_kind not in checked_envs:  # one env built per gymnasium id, not per combination
                 check_action_space(cfg.env)
                 checked_envs.add(env_kind)
             devices.add(str(cfg.device))
-            if i == 0 and OmegaConf.is_list(cfg.seeds):
-                _check_seed_sweep(parsed, compose("config", overrides=searchpath + combo + mode,
-                                                  return_hydra_config=True), multirun)
+            if i == 0 and OmegaConf.is_list(cfg.seeds) and multirun:
+                _check_seed_sweep(lists)
             if i == 0 and slurm:  # the launcher's settings are the same for every combination
-                launcher = compose("config", overrides=searchpath + combo + hydra_overrides,
+                launcher = compose("config", overrides=searchpath + job + hydra_overrides,
                                    return_hydra_config=True).hydra.launcher
         if slurm:
             check_slurm_devices(devices, launcher)
@@ -238,17 +314,12 @@ def check_slurm_devices(devices, launcher) -> None:
               "the CPU (hydra.launcher.gpus_per_node=1 for a GPU)", file=sys.stderr)
 
 
-def _check_seed_sweep(parsed, cfg, multirun: bool) -> None:
+def _check_seed_sweep(lists) -> None:
     """A list seeds=[...] names every seed its job trains, so a swept seed (on the command
-    line, or in a preset's hydra.sweeper.params) would train each list once per seed value.
-    A single run (no -m, hydra.mode not MULTIRUN) sweeps nothing."""
-    if not (multirun or cfg.hydra.mode == RunMode.MULTIRUN):
-        return
-    swept = [ov for ov in parsed if ov.get_key_element() == "seed"]
-    if not swept and "seed" in (cfg.hydra.sweeper.get("params") or {}):
-        swept = OverridesParser.create().parse_overrides([f"seed={cfg.hydra.sweeper.params.seed}"])
-    if swept and swept[-1].is_sweep_override():
-        values = ",".join(swept[-1].sweep_string_iterator())
+    line, or in a preset's hydra.sweeper.params) would train each list once per seed value."""
+    swept = lists.get("seed", [])
+    if len(swept) > 1:
+        values = ",".join(o.split("=", 1)[1] for o in swept)
         raise ConfigError(f"seed is swept ({values}) while seeds= lists the seeds each job trains, so every list "
                           f"would run once per seed; fix seed to one value (e.g. seed={values.split(',')[0]})")
 

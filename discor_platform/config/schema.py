@@ -93,6 +93,12 @@ class SACConfig(OnlineAlgoConfig):
     # Multi-task envs: one learned entropy temperature per task (MT-SAC); false: one shared.
     per_task_alpha: bool = True
 
+    @classmethod
+    def check(cls, a) -> None:
+        super().check(a)
+        require(a.log_std_min < a.log_std_max,
+                f"algo.log_std_min ({a.log_std_min}) must be < algo.log_std_max ({a.log_std_max})")
+
 
 @dataclass
 class DQNConfig(OnlineAlgoConfig):
@@ -137,6 +143,12 @@ class DQNConfig(OnlineAlgoConfig):
         super().check(a)
         for key in ("eps_start", "eps_end", "eval_eps"):
             require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
+        require(a.eps_end <= a.eps_start, f"algo.eps_end ({a.eps_end}) must be <= algo.eps_start ({a.eps_start}): "
+                                          "epsilon decays from eps_start to eps_end")
+        require(a.eps_decay_steps >= 0, f"algo.eps_decay_steps must be >= 0, got {a.eps_decay_steps}")
+        require(0.0 <= a.rms_decay < 1.0, f"algo.rms_decay must be in [0, 1), got {a.rms_decay}")
+        for key in ("rms_eps", "adam_eps"):
+            require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
         require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
 
 
@@ -170,7 +182,11 @@ class FQIConfig(AlgoConfig):
     def check(cls, a) -> None:
         require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
         require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
-        require(0 <= a.min_project_steps, f"algo.min_project_steps must be >= 0, got {a.min_project_steps}")
+        require(0 <= a.min_project_steps <= a.max_project_steps,
+                f"algo.min_project_steps ({a.min_project_steps}) must be in [0, algo.max_project_steps "
+                f"({a.max_project_steps})]")
+        for key in ("atol", "rtol"):
+            require(a[key] >= 0, f"algo.{key} must be >= 0, got {a[key]}")
         require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
 
 

@@ -11,6 +11,12 @@ from discor_platform.config.errors import ConfigError, require as _require, unkn
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 
+INT64 = 2 ** 63
+MAX_THREADS = 1024      # torch takes a C int; far more threads than any node's cores only slow it
+WANDB_NAME_MAX = 128    # wandb refuses longer project and entity names
+WANDB_NAME_FORBIDDEN = "/\\#?%:"
+
+
 def check_known_keys(node: DictConfig, path: str = "") -> None:
     """Every key must be a field of the node's schema; catches `+typo=` additions too."""
     schema = OmegaConf.get_type(node)
@@ -44,6 +50,9 @@ def check_values(node, path: str = "") -> None:
             check_values(value, full)
         elif isinstance(value, float) and not math.isfinite(value):
             raise ConfigError(f"{full}={value} is not a finite number; every number of the configuration must be")
+        elif isinstance(value, int) and not isinstance(value, bool) and not -INT64 <= value < INT64:
+            raise ConfigError(f"{full}={value} does not fit a 64-bit integer (|value| < 2**63), which torch, numpy "
+                              "and the logs store it in")
 
 
 def check_names(cfg: DictConfig) -> None:
@@ -68,8 +77,12 @@ def check_ranges(cfg: DictConfig) -> None:
              f"algo={a.name} computes in fp32")
     _require(not cfg.compile or caps.compilable,
              f"compile=true is for the {' and '.join(_algos('compilable')).upper()} agents; algo={a.name} runs eager")
-    _require(cfg.threads >= 0, f"threads must be >= 0 (0 = chosen from the cores and their load), got {cfg.threads}")
+    _require(0 <= cfg.threads <= MAX_THREADS,
+             f"threads must be in [0, {MAX_THREADS}] (0 = chosen from the cores and their load), got {cfg.threads}")
     _require(cfg.seed >= 0, f"seed must be >= 0 (numpy's generators take non-negative seeds), got {cfg.seed}")
+    last = cfg.seed + cfg.seeds - 1 if isinstance(cfg.seeds, int) and not isinstance(cfg.seeds, bool) else cfg.seed
+    _require(last < INT64, f"seed={cfg.seed} with seeds={cfg.seeds} trains seed {last}, which does not fit a 64-bit "
+                           "integer (torch.manual_seed's range); choose a smaller seed")
     for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
         _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
     for key in ("warmup_steps", "updates_per_step"):
@@ -88,6 +101,22 @@ def check_ranges(cfg: DictConfig) -> None:
     _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
     _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
              f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
+    check_logger(cfg.logger)
+
+
+def check_logger(lg) -> None:
+    """wandb refuses, at its first call, project and entity names it cannot hold: say so before training."""
+    if not lg.wandb:
+        return
+    for key in ("wandb_project", "wandb_entity"):
+        name = lg[key]
+        if name is None:
+            continue
+        bad = sorted(set(str(name)) & set(WANDB_NAME_FORBIDDEN))
+        _require(0 < len(str(name)) <= WANDB_NAME_MAX and not bad,
+                 f"logger.{key} must be 1 to {WANDB_NAME_MAX} characters without any of "
+                 f"{' '.join(WANDB_NAME_FORBIDDEN)} (wandb's rule), got {len(str(name))} characters"
+                 f"{' with ' + ' '.join(bad) if bad else ''}")
 
 
 def _algos(capability: str):

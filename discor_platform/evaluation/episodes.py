@@ -6,6 +6,7 @@ because it recomputes it. With a Monte-Carlo check (single-task envs), each row 
 its mc_* statistics (evaluation/monte_carlo.py: episodes of its own)."""
 from __future__ import annotations
 
+import sys
 from typing import Callable, List
 
 import numpy as np
@@ -13,6 +14,9 @@ import numpy as np
 from discor_platform.envs import EVAL_STREAM, episode_seed
 
 MEAN_TASK = "mean"
+# An evaluation episode this long is said, and said again every as many steps: an env that
+# never ends under a huge env.max_episode_steps would otherwise hold the run silently.
+LONG_EPISODE = 100_000
 
 
 class EpisodeEvaluator:
@@ -34,7 +38,13 @@ class EpisodeEvaluator:
         envs, n = self._envs, len(self._envs)
         obs = [np.asarray(env.reset(seed=self._seed(j, i))[0]) for i, env in enumerate(envs)]
         ret, success, live = np.zeros(n), np.zeros(n, bool), np.ones(n, bool)
+        t = 0
         while live.any():
+            t += 1
+            if t % LONG_EPISODE == 0:
+                print(f"discor_platform: evaluation at step {step}: episode {j + 1} of {self.episodes} has run {t:,} "
+                      f"steps and not ended (env.max_episode_steps={self.spec.max_episode_steps or 'the env default'})",
+                      file=sys.stderr, flush=True)
             idx = np.flatnonzero(live)
             actions = agent.act(np.stack([obs[i] for i in idx]), deterministic=True, step=step)
             for i, action in zip(idx, actions):
