@@ -101,9 +101,13 @@ def main() -> None:
         return
     if not any(getattr(args, flag) for flag in _NO_PRECHECK):
         try:
-            precheck(args.overrides, config_dir(), multirun=args.multirun)
+            jobs = precheck(args.overrides, config_dir(), multirun=args.multirun)
         except ConfigError as err:
             _fail(str(err))
+        if jobs:
+            from discor_platform.progress import announce_sweep
+
+            announce_sweep(jobs)
     _job()
 
 

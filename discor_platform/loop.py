@@ -16,6 +16,8 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from discor_platform.progress import EvaluationLines
+
 from discor_platform import rng_state
 from discor_platform.sweep_parent import watch_if_sweep_worker
 from discor_platform.weighting import UNIFORM_WEIGHT_STATS, weight_stats
@@ -83,6 +85,7 @@ class Loop:
     def __init__(self, cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
                  rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
         self.cfg, self.t = cfg, cfg.trainer
+        self._say = None  # progress.EvaluationLines, made at the first evaluation with the bar off
         # Read every step: plain numbers, not OmegaConf reads (benchmarks/README.md).
         t = self.t
         self.total_steps, self.log_every, self.eval_every = int(t.total_steps), int(t.log_every), int(t.eval_every)
@@ -139,6 +142,10 @@ class Loop:
             self.eval_log.write(row)
             for sink in self.sinks:
                 sink.log("eval", row)
+        if not self.t.progress_bar:  # a preset's long run, which would say nothing until it ends
+            if self._say is None:
+                self._say = EvaluationLines(self.checkpointer.dir.parent, self.total_steps)
+            self._say(self.step, self.last_eval_return)
 
     def _log_train(self, elapsed: float, steps: int, updates: int, to_sinks: bool = True) -> None:
         row = {"step": self.step, "updates": self.updates}

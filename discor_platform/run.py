@@ -6,9 +6,11 @@ pipeline, resume and a later single-seed command all see ordinary runs.
 check every directory (reads only) -> lock them -> check again -> open -> train -> record."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import List
 
+from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from discor_platform import run_lock, rundir, threads
@@ -22,6 +24,7 @@ from discor_platform.fused_trainer import FusedTrainer, SeedView
 from discor_platform.replay import staging
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import build_lane
+from discor_platform.progress import say_sweep_job
 from discor_platform.lifecycle import check_run_dir, open_run_dir, record_outcome
 from discor_platform.rundir import seed_dirs, seed_list
 
@@ -29,13 +32,16 @@ from discor_platform.rundir import seed_dirs, seed_list
 def run(cfg: DictConfig, hydra_cfg) -> str:
     """Returns 'finished' or 'already finished'; raises ConfigError on bad input."""
     validate(cfg)  # also inside each job of a sweep: combinations the pre-check skipped
+    if hydra_cfg.mode == RunMode.MULTIRUN:
+        say_sweep_job(int(hydra_cfg.job.num))
     check_in_job(str(cfg.device), bool(cfg.deterministic))
     check_action_space(cfg.env)  # before a run directory is written
-    check_memory_here(cfg)
+    warn_if_nothing_learns(cfg)
     runs = _runs(cfg, hydra_cfg)
     plan = _plan(runs)  # refusals and finished runs leave no lock file
     if plan is None:
         return "already finished"
+    check_memory_here(cfg, len(plan[0]))  # the seeds left to train, before any is opened
     with run_lock.hold([d for _, d, _ in plan[0]]):
         plan = _plan(runs, say=False)  # again, now that no other process can change them
         if plan is None:
@@ -43,13 +49,25 @@ def run(cfg: DictConfig, hydra_cfg) -> str:
         return _train(cfg, hydra_cfg, *plan)
 
 
-def check_memory_here(cfg: DictConfig) -> None:
+def warn_if_nothing_learns(cfg: DictConfig) -> None:
+    """A run of uniform-random actions only may be meant (a baseline), so it is said, not refused."""
+    t = cfg.trainer
+    if t.source != "online":
+        return
+    why = (f"trainer.warmup_steps={t.warmup_steps} >= trainer.total_steps={t.total_steps}"
+           if t.warmup_steps >= t.total_steps else "trainer.updates_per_step=0" if t.updates_per_step == 0 else None)
+    if why:
+        print(f"discor_platform: warning: {why}: no learning step will happen and the policy stays the initial one "
+              "(lower trainer.warmup_steps, or raise trainer.total_steps)", file=sys.stderr, flush=True)
+
+
+def check_memory_here(cfg: DictConfig, seeds: int) -> None:
     """The memory check on the node that trains (a SLURM job's node, not the login node)."""
     import torch
 
     device = resolve(str(cfg.device))
     gpu = torch.cuda.get_device_properties(device).total_memory if device.type == "cuda" else None
-    check_memory(cfg, device.type, gpu)
+    check_memory(cfg, device.type, gpu, seeds)
 
 
 def _runs(cfg: DictConfig, hydra_cfg):

@@ -62,6 +62,18 @@ def test_an_episode_is_a_function_of_its_seed_and_actions(kw):
     np.testing.assert_array_equal(first, fresh)
 
 
+def test_a_metaworld_env_steps_without_gymnasiums_checker_warnings():
+    import warnings
+
+    pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env = make_env(_env_cfg(name="hammer", suite="metaworld", id="Meta-World/MT1", task="hammer-v3"), 0, train=True)
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+    assert [str(w.message) for w in caught if "passive_env_checker" in w.filename] == []
+
+
 def test_metaworld_smoke_run_logs_success(workdir):
     pytest.importorskip("metaworld", reason="the metaworld extra is not installed")
     cli(TINY + ["env=hammer", "trainer.total_steps=400", "trainer.eval_every=200"], workdir)

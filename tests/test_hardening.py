@@ -131,3 +131,35 @@ def test_an_evaluation_episode_that_does_not_end_says_so(monkeypatch, capsys):
     assert said == [f"discor_platform: evaluation at step 300: episode 1 of 1 has run {n} steps and not ended "
                     "(env.max_episode_steps=1000000000000)" for n in ("1,000", "2,000")]
     assert rows[0]["return_mean"] == 0.0
+
+
+def test_a_run_where_no_learning_step_can_happen_says_so(workdir):
+    out = cli(["env=pendulum", "experiment=smoke", "trainer.total_steps=150", "trainer.warmup_steps=200",
+               "trainer.progress_bar=false", "threads=1"], workdir)
+    warned = [line for line in out.stderr.splitlines() if "no learning step will happen" in line]
+    assert warned == ["discor_platform: warning: trainer.warmup_steps=200 >= trainer.total_steps=150: no learning step "
+                      "will happen and the policy stays the initial one (lower trainer.warmup_steps, or raise "
+                      "trainer.total_steps)"], out.stderr
+    learns = cli(["env=pendulum", "experiment=smoke", "trainer.total_steps=150", "trainer.progress_bar=false",
+                  "threads=1"], workdir)
+    assert "no learning step" not in learns.stderr
+
+
+def test_the_memory_bound_counts_the_rows_a_run_writes_and_the_arrays_it_allocates(monkeypatch):
+    from omegaconf import OmegaConf
+
+    from discor_platform.config import memory
+    from discor_platform.config.errors import ConfigError
+
+    monkeypatch.setattr(memory, "host_memory", lambda: 16 * 2 ** 30)
+    cfg = OmegaConf.create({"seeds": 0, "device": "cpu", "replay_device": "auto", "precision": "fp32",
+                            "trainer": {"source": "online", "total_steps": 1_000_000},
+                            "env": {"suite": "classic"},
+                            "algo": {"replay_size": 10 ** 9, "hidden_sizes": [256, 256], "batch_size": 256,
+                                     "frame_slack": 0.0625}})
+    # 10^9 rows of capacity, 10^6 written: 24 MB touched, a 4 GB rewards array: fits 16 GiB
+    assert memory.estimate(cfg, "cpu")["host"] == 10 ** 6 * 24 + (3 * (256 + 256 + 256 * 256) * 4 + 256 * 512 * 4)
+    memory.check_memory(cfg, "cpu")
+    cfg.algo.replay_size = 5 * 10 ** 9  # a 20 GB rewards array numpy cannot allocate in 16 GiB
+    with pytest.raises(ConfigError, match=r"needs at least 18.6 GiB for one array \(the replay's rewards\)"):
+        memory.check_memory(cfg, "cpu")

@@ -25,7 +25,9 @@ def test_learning_curves_equal_the_per_group_bootstrap_bit_for_bit():
     rng = np.random.default_rng(3)
     rows = []
     for env in ("b", "a"):
-        for config_id, config, n_seeds in (("x2", "c1", 3), ("x1", "c2", 1), ("x3", "c0", 5)):
+        # 9 and 130 seeds: numpy sums a 3-D array's last axis in another order from n = 8 on
+        for config_id, config, n_seeds in (("x2", "c1", 3), ("x1", "c2", 1), ("x3", "c0", 5), ("x4", "c3", 9),
+                                           ("x5", "c4", 130)):
             for seed in range(n_seeds):
                 for step in range(0, 60, 10):
                     if rng.random() < 0.15:  # seeds that missed an evaluation: groups of other sizes
@@ -36,8 +38,9 @@ def test_learning_curves_equal_the_per_group_bootstrap_bit_for_bit():
     table = pd.DataFrame(rows)
     table.loc[(table.seed == 1) & (table.step == 20), "return_mean"] = np.nan  # a run's value missing at a step
     expected, got = _per_group(table, "return_mean"), agg.learning_curves(table, "return_mean")
-    assert expected["n_seeds"].nunique() > 2 and expected["mean"].notna().all()
+    assert expected["n_seeds"].nunique() > 4 and expected["n_seeds"].max() > 100 and expected["mean"].notna().all()
     pd.testing.assert_frame_equal(got, expected, check_exact=True)
+    assert agg.learning_curves(table.iloc[:0], "return_mean").empty
 
 
 def test_one_figure_that_fails_costs_that_figure_only(tmp_path, monkeypatch, capsys):

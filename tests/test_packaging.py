@@ -39,3 +39,21 @@ def test_wheel_contains_the_config_tree_and_runs_from_it(tmp_path):
     src = subprocess.run([sys.executable, "-c", "import discor_platform.__main__ as m; print(m.config_dir())"],
                          cwd=tmp_path, env=env, capture_output=True, text=True, check=True).stdout
     assert src.strip().startswith(str(target))
+
+
+def test_every_launcher_of_the_tree_comes_with_a_plain_install_or_names_its_extra():
+    """hydra/launcher=local_parallel (the README's parallel local sweep) needs joblib's launcher:
+    a plain `pip install -e .` must bring it; SLURM's submitit comes with the slurm extra."""
+    import re
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    plain = {re.split(r"[<>=\[ ]", d)[0] for d in project["dependencies"]}
+    extras = {name: {re.split(r"[<>=\[ ]", d)[0] for d in deps} for name, deps in project["optional-dependencies"].items()}
+    needs = {"joblib": "hydra-joblib-launcher", "discor_slurm": "hydra-submitit-launcher"}
+    for yaml_file in (ROOT / "conf" / "hydra" / "launcher").glob("*.yaml"):
+        text = yaml_file.read_text()
+        for base, package in needs.items():
+            if re.search(rf"^\s*-\s*{base}\s*$", text, re.M):
+                where = "plain" if package in plain else next((n for n, d in extras.items() if package in d), None)
+                expected = "slurm" if base == "discor_slurm" else "plain"
+                assert where == expected, f"{yaml_file.name} builds on {base} ({package}): in {where}, not {expected}"

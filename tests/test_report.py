@@ -178,3 +178,22 @@ def test_rliable_intervals_are_the_same_every_time_whatever_numpy_global_rng_hol
         for k in a:
             np.testing.assert_array_equal(a[k], b[k])
     assert "discor_sac,sac" in first[2][0]
+
+
+def test_rliable_says_nothing_through_absl_logging(caplog):
+    """A sweep's Hydra logging would print rliable's 'Calculating estimates for ...' as [HYDRA] lines."""
+    import logging
+
+    rng = np.random.default_rng(0)
+    with caplog.at_level(logging.INFO):
+        logging.getLogger("absl").setLevel(logging.INFO)
+        agg.rliable_aggregates({"discor_sac": rng.normal(size=(3, 2)), "sac": rng.normal(size=(3, 2))})
+    assert [r.getMessage() for r in caplog.records if "Calculating estimates" in r.getMessage()] == []
+    assert logging.getLogger("absl").level == logging.INFO  # left as it was
+
+
+def test_one_seed_has_no_interval_and_says_so(tmp_path):
+    make_run(tmp_path / "runs", seed=0, values=(0.0, 0.478))
+    report([tmp_path / "runs"], tmp_path / "out", quiet=True)
+    md = (tmp_path / "out" / "summary.md").read_text()
+    assert "| 1 | 0.478 (n = 1, no interval) |" in md and "[0.478, 0.478]" not in md

@@ -196,6 +196,7 @@ def test_a_resume_that_would_change_a_logs_columns_is_refused_and_a_finished_run
     """trainer.mc_value_error is no part of a run's identity, but it decides eval.csv's mc_* columns."""
     proc = _start(tmp_path, ARGS)
     _wait_for_checkpoint(tmp_path, proc)
+    assert proc.poll() is None, "the run ended before the kill: make it longer"
     proc.kill()
     proc.communicate()
     (run_dir,) = run_dirs(tmp_path)

@@ -87,3 +87,25 @@ def test_a_damaged_run_directory_is_refused_in_one_line_and_left_as_it_was(finis
     after.pop(".lock", None)
     before.pop(".lock", None)
     assert after == before  # nothing truncated, nothing written
+
+
+def test_the_mc_layout_rule_holds_only_where_the_monte_carlo_check_exists(tmp_path):
+    """trainer.mc_value_error shapes eval.csv for online single-task runs; tabular and multi-task
+    runs have no mc_* columns, so changing it there changes nothing and may resume."""
+    import pytest
+    from omegaconf import OmegaConf
+
+    from discor_platform import rundir
+    from discor_platform.config.errors import ConfigError
+
+    (tmp_path / ".hydra").mkdir()
+    for env, refused in (({"suite": "classic", "name": "pendulum"}, True), ({"suite": "tabular", "name": "cliffwalk"}, False),
+                         ({"suite": "metaworld_mt", "name": "mt10", "id": "Meta-World/MT10"}, False)):
+        saved = {"trainer": {"source": "online", "mc_value_error": True}, "env": env}
+        (tmp_path / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(saved))
+        now = OmegaConf.create({"trainer": {"source": "online", "mc_value_error": False}, "env": env})
+        if refused:
+            with pytest.raises(ConfigError, match="trainer.mc_value_error=true, which decides the columns of its eval.csv"):
+                rundir.check_log_layout(tmp_path, now)
+        else:
+            rundir.check_log_layout(tmp_path, now)

@@ -65,3 +65,25 @@ def test_a_presets_own_sweep_is_checked_job_by_job():
         precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'"], config_dir())
     precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "hydra.mode=RUN"], config_dir())  # one run
     precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "algo=sac"], config_dir())  # the command wins
+
+
+def test_a_sweep_over_presets_reads_no_presets_sweep_as_hydra_does():
+    # Hydra's sweeper is set up from the config composed without swept overrides: no preset, no params
+    assert precheck(["experiment=quickstart,tabular_sampled"], config_dir(), multirun=True) == 2
+
+
+def test_group_globs_expand_as_hydra_expands_them():
+    assert precheck(["env=glob(grid16*)", "algo=fqi", "trainer=exact"], config_dir(), multirun=True) == 5
+    assert precheck(["experiment=quickstart", "+hydra.sweeper.params.env='glob(grid16o*)'",
+                     "hydra.sweeper.params.algo=dqn"], config_dir()) == 3  # the preset's seeds 0,1,2
+
+
+def test_a_later_override_of_a_swept_key_wins_as_in_hydra(tree):
+    for command in (["env=pendulum", "seed=1,2", "++seed=5"],
+                    ["env=pendulum", "algo=discor_sac", "algo.weighting.tau_init=1,2",
+                     "algo.weighting={name:discor,tau_init:3}"]):
+        jobs = _Jobs(sweep_lists(OverridesParser.create().parse_overrides(command)), [])
+        assert not jobs.swept
+        for job, cfg in jobs:
+            assert OmegaConf.to_container(cfg, resolve=True) == \
+                OmegaConf.to_container(compose("config", overrides=job), resolve=True), job

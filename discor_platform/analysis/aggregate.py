@@ -51,6 +51,8 @@ def learning_curves(table: pd.DataFrame, metric: str) -> pd.DataFrame:
     same seed count share bootstrap_ci's resample indices (one fixed seed), so they are
     resampled together: a 10^6-row eval.csv takes seconds, not minutes, with the same numbers."""
     runs = per_run_curve(table, metric)
+    if runs.empty:
+        return pd.DataFrame(columns=["env", "config", "step", "mean", "ci_low", "ci_high", "n_seeds"])
     keys = ["env", "config_id", "config", "step"]
     runs = runs.sort_values(keys, kind="stable")  # groupby's order; seeds keep theirs inside a group
     code = runs.groupby(keys, sort=False).ngroup().to_numpy()
@@ -74,15 +76,19 @@ def learning_curves(table: pd.DataFrame, metric: str) -> pd.DataFrame:
                          "n_seeds": sizes})
 
 
-def _bootstrap_rows(block: np.ndarray, chunk: int = 512):
-    """bootstrap_ci of every row of ``block`` (rows of one length), in chunks of rows."""
+def _bootstrap_rows(block: np.ndarray):
+    """bootstrap_ci of every row of ``block`` (rows of one length), in chunks of ~2^24 numbers."""
     n = block.shape[1]
     if len(block) == 0 or n < 2:
         return block[:, 0].copy() if n else np.empty(0), block[:, 0].copy() if n else np.empty(0)
     idx = np.random.default_rng(BOOTSTRAP_SEED).integers(0, n, size=(BOOTSTRAP_REPS, n))
     lo, hi = np.empty(len(block)), np.empty(len(block))
+    chunk = max(1, 2 ** 24 // (BOOTSTRAP_REPS * n))
     for i in range(0, len(block), chunk):
-        stats = block[i:i + chunk][:, idx].mean(axis=2)                  # [rows, reps]
+        rows = block[i:i + chunk]
+        # means over 2-D [*, n] rows, as bootstrap_ci takes them: numpy sums a 3-D array's last
+        # axis in another order for n >= 8 (1-ulp differences)
+        stats = rows[:, idx].reshape(-1, n).mean(axis=1).reshape(len(rows), BOOTSTRAP_REPS)
         lo[i:i + chunk], hi[i:i + chunk] = np.quantile(stats, [(1 - CI) / 2, 1 - (1 - CI) / 2], axis=1)
     return lo, hi
 
@@ -133,7 +139,8 @@ def summary_markdown(s: pd.DataFrame, metric: str) -> str:
     lines = [f"| env | configuration | n | final {metric} (mean [95% CI]) | IQM |", "|---|---|---|---|---|"]
     for r in s.itertuples():
         partial = f" ({r.partial_runs} partial)" if r.partial_runs else ""
-        lines.append(f"| {_md(r.env)} | {_md(r.config)} | {r.n_seeds}{partial} | {r.mean:.3g} [{r.ci_low:.3g}, {r.ci_high:.3g}] "
+        interval = f"[{r.ci_low:.3g}, {r.ci_high:.3g}]" if r.n_seeds > 1 else "(n = 1, no interval)"
+        lines.append(f"| {_md(r.env)} | {_md(r.config)} | {r.n_seeds}{partial} | {r.mean:.3g} {interval} "
                      f"| {r.iqm:.3g} |")
     return "\n".join(lines) + "\n"
 
@@ -173,11 +180,26 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_re
     from rliable import metrics
 
     fn = lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])  # noqa: E731
-    with seeded_global_rng():
+    with seeded_global_rng(), quiet_rliable():
         point, interval = rly.get_interval_estimates(matrices, fn, reps=reps)
-    with seeded_global_rng():
+    with seeded_global_rng(), quiet_rliable():
         poi = _probability_of_improvement(matrices, poi_reps)
     return point, interval, poi
+
+
+@contextlib.contextmanager
+def quiet_rliable():
+    """rliable logs 'Calculating estimates for <key> ...' per configuration through absl, which
+    a sweep's Hydra logging prints as [HYDRA] lines: the report says what it does itself."""
+    import logging
+
+    absl = logging.getLogger("absl")
+    level = absl.level
+    absl.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        absl.setLevel(level)
 
 
 @contextlib.contextmanager

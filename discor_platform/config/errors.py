@@ -37,7 +37,7 @@ def require_module(module: str, env_name: str, what: str, extra: str) -> None:
     import importlib.util
 
     if importlib.util.find_spec(module) is None:
-        raise ConfigError(f"env={env_name} needs {what}: pip install 'discor_platform[{extra}]'")
+        raise ConfigError(f'env={env_name} needs {what}: pip install -e ".[{extra}]" (from the clone)')
 
 
 def require_choice(key: str, value, choices, what: str) -> None:

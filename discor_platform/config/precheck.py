@@ -136,14 +136,24 @@ class _Jobs:
 
     def __init__(self, lists, searchpath: List[str]):
         self.lists, self.searchpath = lists, searchpath
-        self.swept = {k for k, v in lists.items() if len(v) > 1 and self._overlaid(k, v)}
+        self.swept = {k for k, v in lists.items() if len(v) > 1 and self._overlaid(k, v) and not self._touched(k)}
         self._composed, self._values = {}, {}
+
+    def _touched(self, key: str) -> bool:
+        """Another override sets this key, a node above it or one below it (``++seed=5``,
+        ``x={...}``, ``~x.y``): Hydra applies them in order, so this one cannot be laid on last."""
+        def bare(k):
+            return k.lstrip("+~")
+        values = [o for o in self.lists if not is_user_group(bare(o))]  # a group's choice is made before values
+        return any(other != key and (bare(other) == key or key.startswith(bare(other) + ".")
+                                     or bare(other).startswith(key + "."))
+                   for other in values)
 
     @staticmethod
     def _overlaid(key: str, values: List[str]) -> bool:
         if key.startswith(("+", "~", "hydra")) or is_user_group(key.lstrip("+~")):
             return False
-        parsed = OverridesParser.create().parse_overrides(values)
+        parsed = _parser().parse_overrides(values)
         return all(not isinstance(ov.value(), dict) for ov in parsed)
 
     def __len__(self) -> int:
@@ -173,12 +183,27 @@ class _Jobs:
         for key, override in zip(keys, job):
             if key in self.swept:
                 if override not in self._values:
-                    self._values[override] = OverridesParser.create().parse_overrides([override])[0].value()
+                    self._values[override] = _parser().parse_overrides([override])[0].value()
                 try:
                     OmegaConf.update(cfg, key, self._values[override], merge=True)
                 except OmegaConfBaseException:  # Hydra's own message for the bad value
                     return _compose(self.searchpath + job)
         return cfg
+
+
+def _master_config(overrides: List[str]):
+    """The configuration Hydra's sweeper is set up with (its hydra.mode and sweeper params):
+    composed in MULTIRUN mode, which skips every swept override."""
+    loader = GlobalHydra.instance().config_loader()
+    try:
+        return loader.load_configuration("config", overrides, run_mode=RunMode.MULTIRUN)
+    except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
+        raise ConfigError(_one_line(err)) from None
+
+
+def _parser():
+    """Hydra's override parser with the config loader, so glob() sweeps of groups expand."""
+    return OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
 
 
 def _compose(overrides: List[str], hydra: bool = False):
@@ -228,9 +253,9 @@ def unwritable(path: Path) -> str | None:
     return None
 
 
-def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> None:
+def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> int:
     """``overrides``: the command line's overrides, as Hydra's argument parser returns them;
-    ``multirun``: its -m flag."""
+    ``multirun``: its -m flag. Returns the number of jobs of a sweep (0 for a single run)."""
     hydra_overrides = [o for o in overrides if o.lstrip("+~").startswith("hydra")]
     task_overrides = [o for o in overrides if o not in hydra_overrides]
     searchpath = [o for o in hydra_overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
@@ -238,25 +263,24 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
         _check_hydra_overrides(hydra_overrides, config_dir)
         try:
-            parsed = OverridesParser.create().parse_overrides(task_overrides)
+            parsed = _parser().parse_overrides(task_overrides)
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
         _check_groups(parsed, _search_paths(searchpath))
         mode = [o for o in overrides if o.lstrip("+~").startswith(("hydra.mode=", "hydra.sweeper."))]
-        # The preset's own sweep (hydra.sweeper.params) joins the command line's in a multirun.
-        # Read from the command line's first job (its sweeps' first values).
-        first = [values[0] for values in sweep_lists(parsed).values()]
-        run_cfg = _compose(searchpath + first + mode, hydra=True)
+        # The preset's own sweep (hydra.sweeper.params) joins the command line's in a multirun,
+        # read as Hydra reads it: from the configuration composed without the swept overrides.
+        run_cfg = _master_config(searchpath + task_overrides + mode)
         multirun = multirun or run_cfg.hydra.mode == RunMode.MULTIRUN
         params = [f"{k}={v}" for k, v in (run_cfg.hydra.sweeper.get("params") or {}).items()] if multirun else []
         try:
-            preset = OverridesParser.create().parse_overrides(params)
+            preset = _parser().parse_overrides(params)
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse the preset's hydra.sweeper.params: {str(err).splitlines()[0]}") from None
         lists = sweep_lists(preset + parsed)
         jobs = _Jobs(lists, searchpath)
-        if not preset:  # the first job is composed already (a single run composes once)
-            jobs.seed(first, run_cfg)
+        if not any(ov.is_sweep_override() for ov in preset + parsed):  # one job, the master config (composed once)
+            jobs.seed([values[0] for values in lists.values()], run_cfg)
         if len(jobs) > _SAY_CHECKING:
             print(f"discor_platform: checking the {len(jobs)} jobs of this sweep before the first starts",
                   file=sys.stderr, flush=True)
@@ -280,6 +304,8 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> N
         else:  # the jobs run on this machine: its CUDA decides, before Hydra writes anything
             for device in devices:
                 check_in_job(device, False)
+        counted = all(ov.get_key_element() in lists for ov in preset + parsed)  # no sweep left to Hydra
+        return len(jobs) if multirun and counted else 0
 
 
 def _is_slurm(launcher_option: str, config_dir: str) -> bool:

@@ -54,7 +54,10 @@ class SeededGoals(gym.Wrapper):
 def make(cfg, seed: int, train: bool, index: int = 0) -> gym.Env:
     import metaworld  # noqa: F401  (registers the Meta-World/* ids)
 
-    env = gym.make(cfg.id, env_name=cfg.task, seed=seed, max_episode_steps=cfg.max_episode_steps)
+    # gymnasium's passive checker warns on every MetaWorld env (its observation bounds are loose
+    # and some equal): known and harmless, and it only checks, so it is left out.
+    env = gym.make(cfg.id, env_name=cfg.task, seed=seed, max_episode_steps=cfg.max_episode_steps,
+                   disable_env_checker=True)
     if cfg.max_episode_steps and cfg.max_episode_steps > env.unwrapped.max_path_length:
         _extend_horizon(env, int(cfg.max_episode_steps))
     return SeededGoals(env)

@@ -13,7 +13,7 @@ class WandbSink:
         except ImportError:
             from discor_platform.config.errors import ConfigError
 
-            raise ConfigError("logger=wandb needs wandb: pip install 'discor_platform[wandb]'") from None
+            raise ConfigError('logger=wandb needs wandb: pip install -e ".[wandb]" (from the clone)') from None
         self.run = wandb.init(project=cfg.wandb_project, entity=cfg.wandb_entity, mode=str(cfg.wandb_mode),
                               id=run_id, resume="allow", dir=str(run_dir), config=config, name=name,
                               **({"reinit": reinit} if reinit else {}))

@@ -1,4 +1,4 @@
-# A local sweep on n_jobs processes (hydra-joblib-launcher; the 'slurm' extra has it too).
+# A local sweep on n_jobs processes (hydra-joblib-launcher, a dependency of a plain install).
 # Each job limits torch to its share of the cores (cores // n_jobs threads, see run.py):
 # threads oversubscribing the cores make every job many times slower.
 defaults:
