@@ -200,7 +200,7 @@ def disk_full():
             ref.mkdir()
             _cli(base + [f"hydra.run.dir={ref}/run"], ref).check_returncode()
             full = _cli(args, tmp)
-            err = [ln for ln in full.stderr.splitlines() if ln.strip()]
+            err = [ln for ln in full.stderr.splitlines() if ln.startswith("discor_platform: error")]
             info = json.loads((disk / "run" / "run.json").read_text())
             temporaries = [str(p.relative_to(disk)) for p in disk.rglob("*") if ".tmp" in p.name]
             subprocess.run(["mount", "-o", "remount,size=256m", str(disk)], check=True)
@@ -248,7 +248,8 @@ def damaged_directories():
         "config.yaml garbage": lambda d: (d / ".hydra" / "config.yaml").write_text(": : [\n"),
         "config.yaml a list": lambda d: (d / ".hydra" / "config.yaml").write_text("[1, 2]\n"),
         "eval.csv a folder": lambda d: ((d / "eval.csv").unlink(), (d / "eval.csv").mkdir()),
-        "a misnamed checkpoint": lambda d: (d / "checkpoints" / "latest").mkdir(),
+        "a misnamed checkpoint (step_abc)": lambda d: (d / "checkpoints" / "step_abc").mkdir(),
+        "a checkpoint become a file": lambda d: _as_file(sorted((d / "checkpoints").glob("step_*"))[-1]),
         "a changed log layout (trainer.mc_value_error=false)": None,
     }
     rows = []
@@ -276,6 +277,11 @@ def damaged_directories():
                                          ("changed the directory", _snapshot(run) != before)) if bad]
             rows.append((what, problems, lines[-1] if lines else ""))
     return rows
+
+
+def _as_file(path: Path):
+    _rmtree(path)
+    path.write_text("x")
 
 
 def _rmtree(path: Path):

@@ -111,7 +111,15 @@ def check_action_space(cfg) -> None:
     if kind is not None:
         _action_kind(cfg, gym.spaces.Box(-1, 1) if kind == "continuous" else gym.spaces.Discrete(2))
         return
-    env = suite.make(cfg, 0, False, 0)
+    try:
+        env = suite.make(cfg, 0, False, 0)
+    except ConfigError:
+        raise
+    except Exception as err:  # noqa: BLE001 (gymnasium's, or a plug-in module's own, failure: one line)
+        reason = str(err).strip().splitlines()[0] if str(err).strip() else "no message"
+        raise ConfigError(f"env.id={cfg.get('id')!r} cannot be made ({type(err).__name__}: {reason}); give an id "
+                          "gymnasium has registered, or module:Id of a module on the Python path that registers it") \
+            from None
     try:
         _action_kind(cfg, env.action_space)
     finally:
