@@ -28,7 +28,8 @@ def test_a_full_disk_fails_in_one_line_and_resumes_identical_after_space_is_free
         proc = subprocess.run([sys.executable, "-m", "discor_platform", *args], cwd=tmp_path, capture_output=True,
                               text=True, env=dict(os.environ, WANDB_MODE="offline"), timeout=300)
         assert proc.returncode == 1, proc.stderr
-        lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+        # one error line; the run's evaluation lines (its progress bar is off) are no error
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and "evaluation return" not in ln]
         assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
         assert "no space left on device writing" in lines[0] and str(run_dir) in lines[0]
         info = json.loads((run_dir / "run.json").read_text())  # valid JSON, whatever it could record
