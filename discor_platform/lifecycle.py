@@ -35,10 +35,19 @@ def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo |
                 print(f"discor_platform: run diverged at step {d.get('step')} ({d.get('quantity')}), nothing to do "
                       f"(remove it to train it again): {run_dir}")
             return None
-        rundir.check_log_layout(run_dir, cfg)
+        rundir.check_log_layout(run_dir, cfg, log_layout_keys(cfg))
     else:
         rundir.check_foreign(run_dir)
     return info
+
+
+def log_layout_keys(cfg: DictConfig) -> tuple:
+    """The keys of rundir.SHAPES_LOGS that shape this run's logs: the Monte-Carlo check's
+    columns exist for online, non-tabular, single-task runs only (lane.py)."""
+    from discor_platform.envs import is_multi_task
+
+    mc = cfg.trainer.source == "online" and cfg.env.suite != "tabular" and not is_multi_task(cfg.env)
+    return ("trainer.mc_value_error",) if mc else ()
 
 
 def open_run_dir(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, overrides) -> None:

@@ -22,15 +22,8 @@ _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.ke
 # another: a GPU checkpoint on a CPU node continues the run (rng_state.py), run.json lists its devices.
 RESUMES_ELSEWHERE = ("device",)
 # Outside the identity (they change no result), but they decide a log's columns where they
-# apply (a function of the config): a resume keeps them there.
-def _mc_check_applies(cfg) -> bool:
-    """lane.py builds the Monte-Carlo check for online, non-tabular, single-task runs only."""
-    from discor_platform.envs import is_multi_task
-
-    return cfg.trainer.source == "online" and cfg.env.suite != "tabular" and not is_multi_task(cfg.env)
-
-
-SHAPES_LOGS = {"trainer.mc_value_error": ("eval.csv", _mc_check_applies)}
+# apply (lifecycle.log_layout_keys says where): a resume keeps them there.
+SHAPES_LOGS = {"trainer.mc_value_error": "eval.csv"}
 
 
 def _override_key(override: str) -> str:
@@ -131,12 +124,14 @@ def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
                           f"pass another hydra.run.dir or remove that directory")
 
 
-def check_log_layout(run_dir: Path, cfg: DictConfig) -> None:
-    """A run that will write more rows keeps its logs' columns (a finished one writes none)."""
+def check_log_layout(run_dir: Path, cfg: DictConfig, keys) -> None:
+    """A run that will write more rows keeps its logs' columns (a finished one writes none);
+    ``keys``: those of SHAPES_LOGS that shape this run's logs."""
     saved = OmegaConf.load(run_dir / ".hydra" / "config.yaml")
-    for key, (log, applies) in SHAPES_LOGS.items():
+    for key in keys:
+        log = SHAPES_LOGS[key]
         was, now = OmegaConf.select(saved, key), OmegaConf.select(cfg, key)
-        if was is not None and was != now and applies(cfg):
+        if was is not None and was != now:
             raise ConfigError(f"{run_dir} was made with {key}={str(was).lower()}, which decides the columns of its "
                               f"{log}; resume it with {key}={str(was).lower()}, or pass another hydra.run.dir for "
                               f"{key}={str(now).lower()}")
