@@ -101,8 +101,12 @@ def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, uninterrupted_
 
 
 def test_a_failing_job_is_reported_failed_and_not_requeued(workdir):
-    # Passes validation, then cannot allocate its replay buffer: a real failure.
-    proc = cli(["-m", *SLURM] + TINY + ["algo.replay_size=100000000000000"], workdir, env=ENV, check=False)
+    # Passes validation and the memory bound (its rewards array is 90% of this machine's memory),
+    # then cannot allocate its replay's observations (3 floats a row, 2.7x the memory): a real failure.
+    from discor_platform.config.memory import host_memory
+
+    rows = int(host_memory() * 0.9) // 4
+    proc = cli(["-m", *SLURM] + TINY + [f"algo.replay_size={rows}"], workdir, env=ENV, check=False)
     assert proc.returncode != 0
     (run_dir,) = run_dirs(workdir)
     info = json.loads((run_dir / "run.json").read_text())
