@@ -145,3 +145,16 @@ class FixedAgent:
 def stack_batches(batches):
     """K single-seed batches as one fused batch (a leading seed axis)."""
     return {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
+
+
+def plugin(tmp_path, module: str, source: str, group: str, option: str, yaml_text: str):
+    """A plug-in from outside the package: ``module``.py and <conf>/<group>/<option>.yaml under
+    tmp_path/plugin; returns the CLI overrides choosing it and the environment putting it on the path."""
+    import os
+
+    conf = tmp_path / "plugin" / "conf" / group
+    conf.mkdir(parents=True)
+    (tmp_path / "plugin" / f"{module}.py").write_text(source)
+    (conf / f"{option}.yaml").write_text(yaml_text)
+    env = {"PYTHONPATH": os.pathsep.join([str(tmp_path / "plugin"), os.environ.get("PYTHONPATH", "")])}
+    return [f"hydra.searchpath=[file://{tmp_path / 'plugin' / 'conf'}]", f"{group}={option}"], env

@@ -1,13 +1,12 @@
 """An environment added from outside the package: one Python file that registers a gymnasium
 env and one yaml under env/ naming its id (``module:Id`` imports the module first), found
 through hydra.searchpath and trained, evaluated and reported through the CLI."""
-import os
 import subprocess
 import sys
 
 import pandas as pd
 
-from conftest import cli, run_dirs
+from conftest import cli, plugin, run_dirs
 
 TOY = '''"""A toy environment: reach x = 1 on a line in 20 steps."""
 import gymnasium as gym
@@ -46,11 +45,7 @@ TINY = ["algo=sac", "trainer.total_steps=200", "trainer.warmup_steps=100", "trai
 
 
 def _plugin(tmp_path):
-    (tmp_path / "plugin" / "conf" / "env").mkdir(parents=True)
-    (tmp_path / "plugin" / "toy_env.py").write_text(TOY)
-    (tmp_path / "plugin" / "conf" / "env" / "toy_reach.yaml").write_text(YAML)
-    env = {"PYTHONPATH": os.pathsep.join([str(tmp_path / "plugin"), os.environ.get("PYTHONPATH", "")])}
-    return [f"hydra.searchpath=[file://{tmp_path / 'plugin' / 'conf'}]", "env=toy_reach"], env
+    return plugin(tmp_path, "toy_env", TOY, "env", "toy_reach", YAML)
 
 
 def test_an_env_from_one_file_and_one_yaml_trains_and_is_reported(tmp_path):

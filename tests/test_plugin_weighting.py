@@ -1,12 +1,10 @@
 """A training distribution added from outside the package: one Python file and one yaml under
 algo/weighting/ whose ``_target_`` names the class (Hydra's convention), found through
 hydra.searchpath and trained through the CLI; its ClassVars are what validation reads."""
-import os
-
 import pandas as pd
 import yaml
 
-from conftest import cli, run_dirs
+from conftest import cli, plugin, run_dirs
 
 TOY = '''
 import torch
@@ -44,13 +42,7 @@ TINY = ["env=pendulum", "algo=sac", "trainer.total_steps=300", "trainer.warmup_s
 
 
 def _plugin(tmp_path):
-    (tmp_path / "plugin").mkdir()
-    (tmp_path / "plugin" / "toy_weighting.py").write_text(TOY)
-    conf = tmp_path / "plugin" / "conf" / "algo" / "weighting"
-    conf.mkdir(parents=True)
-    (conf / "reward_weighted.yaml").write_text(YAML)
-    env = {"PYTHONPATH": os.pathsep.join([str(tmp_path / "plugin"), os.environ.get("PYTHONPATH", "")])}
-    return [f"hydra.searchpath=[file://{tmp_path / 'plugin' / 'conf'}]", "algo/weighting=reward_weighted"], env
+    return plugin(tmp_path, "toy_weighting", TOY, "algo/weighting", "reward_weighted", YAML)
 
 
 def test_a_weighting_from_one_file_and_one_yaml_trains_through_the_cli(tmp_path):

@@ -206,9 +206,9 @@ def _parser():
     return OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
 
 
-def _compose(overrides: List[str], hydra: bool = False):
+def _compose(overrides: List[str]):
     try:
-        return compose("config", overrides=overrides, return_hydra_config=hydra)
+        return compose("config", overrides=overrides)
     except (ConfigCompositionException, MissingConfigException, ValidationError, ConfigKeyError) as err:
         raise ConfigError(_one_line(err)) from None
 
