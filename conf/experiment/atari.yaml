@@ -5,7 +5,7 @@
 # and an acting forward pass each) and 3.75M updates; benchmarks/suites_throughput.py measures
 # Pong DisCor-DQN (its figure is not yet in benchmarks/README.md), so CPU is for +debug=smoke.
 # Replay: 1M transitions, ~7.1 GB of memory per run (frames stored once).
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: pong

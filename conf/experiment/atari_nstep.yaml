@@ -3,7 +3,7 @@
 # (15M agent steps), 3 seeds drawn from [10, 10000] (paper: Pong 17 / 17 / 19, Breakout
 # 37 / 175 / 47). The three variants are conf/variant/*.yaml. Runs: 2 x 3 x 3 = 18; cost per run
 # as experiment=atari.
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: pong

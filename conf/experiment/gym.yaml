@@ -5,7 +5,7 @@
 # Runs: 3 x 3 x 4 = 36. Cost: 1M env steps and 1M updates per run; SAC runs 106-148 env steps/s
 # end to end on HalfCheetah on 2 cores (benchmarks/README.md, sac_throughput.py: ~2-2.6 h per 1M
 # steps), and a DisCor-SAC update costs 1.7-2.0x a SAC update (benchmarks/README.md, discor_cost.py).
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: halfcheetah

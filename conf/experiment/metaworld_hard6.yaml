@@ -6,7 +6,7 @@
 # Runs: 6 tasks x 3 algorithms x 4 seeds = 72. Cost: one run is 1M env steps and 1M SAC updates;
 # a DisCor-SAC update costs 1.7-2.0x a SAC update (benchmarks/README.md, discor_cost.py).
 # This preset's networks ([256] x 3, batch 128) have no CPU rate in benchmarks/README.md yet.
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: hammer

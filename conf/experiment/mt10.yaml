@@ -6,7 +6,7 @@
 # Runs: 3 x 4 = 12. Cost: 100k updates of batch 1280 with [160] x 8 networks per run, and 1M env
 # steps; benchmarks/suites_throughput.py measures MT10 DisCor-SAC (its figure is not yet in
 # benchmarks/README.md).
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: mt10

@@ -3,7 +3,7 @@
 # from [10, 10000], 10M env steps summed over the fifty tasks (the paper: SAC plateaus at
 # 4M-7M, DisCor keeps improving). Runs: 3 x 4 = 12. Cost: 200k updates of batch 6400 and 10M env
 # steps per run; five times MT10's batch per update (no rate measured: +debug=smoke on a CPU).
-# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_check.py is
+# GPU-hours: not measured (no GPU has been lent to this project; benchmarks/gpu_accept.py is
 # the script to run when one is); CPU rates only where benchmarks/README.md has them.
 defaults:
   - override /env: mt50
