@@ -30,7 +30,9 @@ from discor_platform.weighting import make_weighting
 
 SUITES = {
     "sac_halfcheetah": (["sac", "per_sac", "discor_sac"], EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000), []),
-    "dqn_cartpole_mlp": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4,), "discrete", 2, None, None, ["t"], False, 500), []),
+    # algo=dqn's own network, batch and optimiser (env=cartpole's zoo protocol would change them), as measured
+    "dqn_cartpole_mlp": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4,), "discrete", 2, None, None, ["t"], False, 500),
+                         ["algo.hidden_sizes=[512]", "algo.batch_size=32", "algo.optimizer=rmsprop", "algo.lr=2.5e-4"]),
     "dqn_atari_cnn": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4, 84, 84), "discrete", 6, None, None, ["t"], False, 27000),
                       ["algo.replay_size=5000"]),
 }

@@ -5,6 +5,9 @@ defaults:
   - env: pendulum
   - trainer: default
   - logger: csv
+  # An env's settings for one algorithm (env=cartpole algo=dqn: a tuned zoo's), where it has
+  # them: after both, before a preset and the command line, which may override them.
+  - optional protocol/env_algo@_global_: ${env}_${algo}
   # Before the experiment: a preset may set seed, threads, ... too.
   - _self_
   - optional experiment: null

@@ -14,11 +14,18 @@
   same budget, criterion and threshold: -251, -233, -125, -180, -201, -98, -303, -306, -148,
   -197 (10 of 10). Final evaluations alone: -170, -217, -124, -176, -198, -97, -123, -433,
   -122, -195 (seed 7 was at -178 at step 5000, as its single run, and dipped).
-- DQN on CartPole, 10k env steps (DQN_CARTPOLE): the mean evaluation return over steps
-  3000-10000 (DQN oscillates on CartPole, so one evaluation is a poor summary) for seeds
-  0-9: 207, 214, 166, 195, 207, 175, 181, 169, 204, 142 (10 of 10 above the threshold
-  120; a random policy scores about 22, a constant one 9).
-- DQN seeds 7 and 8 trained together (seeds=2), the same budget and threshold: 173 and 221.
+- SAC on Pendulum as a user gets it, `env=pendulum algo=sac` (the paper's SAC defaults: [256,
+  256], 5000 random warm-up steps) cut to 10k env steps, evaluations of 10 episodes every 1000:
+  the mean of the evaluations at steps 9000 and 10000 for seeds 0-9 (trained as seeds=5 twice):
+  -180, -180, -136, -151, -177, -137, -141, -192, -133, -199 (10 of 10 above -400; they learn
+  between steps 7000 and 8000). Seed 1 is the test's run.
+- DQN on CartPole as a user gets it, `env=cartpole algo=dqn` (rl-baselines3-zoo's tuned
+  settings, conf/protocol/env_algo/cartpole_dqn.yaml: 50k env steps, evaluations of 10 episodes): the best
+  evaluation at steps 35k-50k (DQN oscillates on CartPole, so one evaluation is a poor summary;
+  the zoo's recipe solves it, 500, for most seeds by then) for seeds 0-9 (trained as seeds=5
+  twice, evaluated every 2500 steps, read at the default's 5000): 428, 232, 500, 500, 500, 500,
+  500, 500, 466, 500 (10 of 10 above the threshold 200; a random policy scores about 22, a
+  constant one 9). Seed 5 is the single run, seeds 7 and 8 the pair trained together.
 """
 import csv
 from concurrent.futures import ThreadPoolExecutor
@@ -28,15 +35,13 @@ import pytest
 
 from conftest import cli, run_dirs
 
-DQN_CARTPOLE = ["env=cartpole", "algo=dqn", "algo.optimizer=adam", "algo.lr=5e-4", "algo.hidden_sizes=[128,128]",
-                "algo.batch_size=64", "algo.target_update_period=200", "algo.eps_decay_steps=5000",
-                "algo.eps_end=0.05", "algo.replay_size=50000", "trainer.warmup_steps=1000",
-                "trainer.total_steps=10000", "trainer.eval_every=1000", "trainer.eval_episodes=10"]
+DQN_CARTPOLE = ["env=cartpole", "algo=dqn"]  # the defaults a user gets, budget included
 
 
 RUNS = {
     "sac": ["experiment=quickstart", "algo=sac", "seed=3"],
     "discor_sac": ["experiment=quickstart", "algo=discor_sac", "seed=4"],
+    "sac_plain": ["env=pendulum", "algo=sac", "trainer.total_steps=10000", "trainer.eval_every=1000", "seed=1"],
     "dqn": DQN_CARTPOLE + ["seed=5"],
     # two seeds trained together (fused networks) in bf16: each must learn as a single run does
     "sac_seeds": ["experiment=quickstart", "algo=sac", "seed=6", "seeds=2", "precision=bf16"],
@@ -62,7 +67,7 @@ def curves(tmp_path_factory):
         return name, _eval(tmp_path_factory.mktemp(name), RUNS[name])
 
     with ThreadPoolExecutor(2) as pool:  # the longest first
-        return dict(pool.map(one, ["discor_sac", "sac_seeds", "sac", "dqn_seeds", "dqn"]))
+        return dict(pool.map(one, ["dqn_seeds", "dqn", "discor_sac", "sac_seeds", "sac_plain", "sac"]))
 
 
 def _late_pendulum_return(rows) -> float:
@@ -74,6 +79,13 @@ def _late_pendulum_return(rows) -> float:
 def test_sac_learns_pendulum(curves):
     rows = curves["sac"]
     assert _late_pendulum_return(rows) > -400.0, f"evaluation returns {[round(r) for _, r in rows]}"
+
+
+def test_sac_learns_pendulum_with_the_defaults_a_user_gets(curves):
+    rows = curves["sac_plain"]
+    late = [ret for step, ret in rows if step >= 9000]
+    assert [step for step, _ in rows if step >= 9000] == [9000, 10000], rows
+    assert np.mean(late) > -400.0, f"evaluation returns {[round(r) for _, r in rows]}"
 
 
 def test_discor_sac_learns_pendulum(curves):
@@ -89,16 +101,19 @@ def test_sac_seeds_trained_together_each_learn_pendulum(curves):
         assert _late_pendulum_return(rows) > -400.0, f"evaluation returns {[round(r) for _, r in rows]}"
 
 
+def _best_late_cartpole_return(rows) -> float:
+    """The best evaluation at steps 35k-50k (the docstring's criterion)."""
+    late = [ret for step, ret in rows if step >= 35_000]
+    assert [step for step, _ in rows if step >= 35_000] == [35_000, 40_000, 45_000, 50_000], rows
+    return max(late)
+
+
 def test_dqn_learns_cartpole(curves):
     rows = curves["dqn"]
-    late = [ret for step, ret in rows if step >= 3000]
-    assert len(late) == 8
-    assert np.mean(late) > 120.0, f"evaluation returns {[round(r) for _, r in rows]}"
+    assert _best_late_cartpole_return(rows) > 200.0, f"evaluation returns {[round(r) for _, r in rows]}"
 
 
 def test_dqn_seeds_trained_together_each_learn_cartpole(curves):
     assert len(curves["dqn_seeds"]) == 2
     for rows in curves["dqn_seeds"]:
-        late = [ret for step, ret in rows if step >= 3000]
-        assert len(late) == 8
-        assert np.mean(late) > 120.0, f"evaluation returns {[round(r) for _, r in rows]}"
+        assert _best_late_cartpole_return(rows) > 200.0, f"evaluation returns {[round(r) for _, r in rows]}"

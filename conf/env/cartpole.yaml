@@ -1,4 +1,5 @@
-# Gymnasium CartPole-v1: discrete actions (for DQN; SAC refuses it).
+# Gymnasium CartPole-v1: discrete actions (for DQN; SAC refuses it), with the DQN settings of
+# a tuned public zoo for DQN (conf/protocol/env_algo/cartpole_dqn.yaml, applied by config.yaml).
 defaults:
   - env_schema
   - _self_

@@ -1,0 +1,4 @@
+# @package _global_
+# algo=discor_dqn on env=cartpole: the same zoo settings as algo=dqn (its weighting aside).
+defaults:
+  - cartpole_dqn
