@@ -55,7 +55,9 @@ def open_run_dir(cfg: DictConfig, hydra_cfg, run_dir: Path, info: RunInfo, overr
     if not info.data:
         run_dir.mkdir(parents=True, exist_ok=True)
         rundir.save_hydra_files(run_dir, cfg, hydra_cfg, overrides)
-    info.start(cfg, dict(hydra_cfg.runtime.choices))
+    choices = dict(hydra_cfg.runtime.choices)
+    choices["env"] = rundir.env_label(choices["env"], overrides)  # env=mt1 env.task=...: that task's runs
+    info.start(cfg, choices)
 
 
 @contextlib.contextmanager

@@ -120,6 +120,7 @@ def _train(cfg: DictConfig, hydra_cfg, todo, common) -> str:
     for c, d, info in todo:
         open_run_dir(c, hydra_cfg, d, info, _seed_overrides(overrides, c.seed) if fused else overrides)
     choices = dict(hydra_cfg.runtime.choices)
+    choices["env"] = rundir.env_label(choices["env"], overrides)  # the wandb run's name, as run.json's
     with record_outcome([info for _, _, info in todo], [d for _, d, _ in todo]):
         # resumed runs keep the threads they started with (threads.choose), if they agree
         previous = {info.data.get("torch_threads") for _, _, info in todo}

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from pathlib import Path
 from typing import Iterable, List
 
@@ -15,6 +16,8 @@ from discor_platform.config.errors import ConfigError
 # Overrides named in the path itself, and settings that cannot change a run's results
 # (how often it is saved, how it reports): neither goes into the hash or the identity.
 _NAMED = {"experiment", "env", "algo", "seed"}
+# Env values named in the path too, after the env choice (env_label), not hashed.
+ENV_NAMED = ("env.task", "env.game", "env.id")
 # ``seeds``: a seed trained beside others (run.py) is the same run as that seed alone.
 _NOT_IDENTITY = ("trainer.progress_bar", "trainer.checkpoint_every", "trainer.keep_checkpoints",
                  "trainer.mc_value_error", "logger", "threads", "seeds")
@@ -34,19 +37,50 @@ def _is_identity(key: str) -> bool:
     return not any(key == k or key.startswith(k + ".") or key.startswith(k + "/") for k in _NOT_IDENTITY)
 
 
+def _env_values(overrides: Iterable[str]) -> dict:
+    """The ENV_NAMED values the overrides set (quotes dropped)."""
+    values = {}
+    for o in overrides:
+        key = _override_key(o)
+        if key in ENV_NAMED and "=" in o and not o.startswith("~"):
+            values[key] = o.split("=", 1)[1].strip("'\"")
+    return values
+
+
+def env_label(choice, overrides: Iterable[str]) -> str:
+    """The env as runs are named and reported: the env choice, then the task, game or id the
+    overrides give it (``env=mt1 env.task=door-open-v3``: ``mt1-door-open-v3``)."""
+    values = _env_values(overrides)
+    return "-".join([str(choice)] + [re.sub(r"[^A-Za-z0-9._-]+", "_", values[k]) for k in ENV_NAMED if k in values])
+
+
+def _name(choices, overrides, seed, named_env: bool) -> str:
+    named = _NAMED | (set(ENV_NAMED) if named_env else set())
+    extra = sorted(o for o in overrides
+                   if _override_key(o) not in named and not _override_key(o).startswith("hydra")
+                   and _is_identity(_override_key(o)))
+    algo = str(choices["algo"])
+    if extra:
+        algo += "-" + hashlib.sha1("\n".join(extra).encode()).hexdigest()[:8]
+    env = env_label(choices["env"], overrides) if named_env else str(choices["env"])
+    experiment = choices.get("experiment") or "default"
+    return os.path.abspath(os.path.join("results", "runs", str(experiment), env, algo, f"seed{seed}"))
+
+
 def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed, seeds=0) -> str:
     """The run directory of ``seed``. A ``seeds=[a, b, ...]`` job gets seed a's, its first
     seed's (so Hydra's files for the job land in a directory of the group)."""
     if isinstance(seeds, (list, ListConfig)) and seeds and isinstance(seeds[0], int):
         seed = seeds[0]
-    extra = sorted(o for o in overrides
-                   if _override_key(o) not in _NAMED and not _override_key(o).startswith("hydra")
-                   and _is_identity(_override_key(o)))
-    algo = str(choices["algo"])
-    if extra:
-        algo += "-" + hashlib.sha1("\n".join(extra).encode()).hexdigest()[:8]
-    experiment = choices.get("experiment") or "default"
-    return os.path.abspath(os.path.join("results", "runs", str(experiment), str(choices["env"]), algo, f"seed{seed}"))
+    overrides = list(overrides)
+    path = _name(choices, overrides, seed, named_env=True)
+    if _env_values(overrides) and not os.path.exists(path):
+        # A run made before its task/game/id was named in the path (in the hash then) keeps
+        # its directory, so the same command still resumes it.
+        legacy = _name(choices, overrides, seed, named_env=False)
+        if os.path.exists(legacy):
+            return legacy
+    return path
 
 
 def register_resolver() -> None:

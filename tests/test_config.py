@@ -1,12 +1,13 @@
 """Every option of every group composes and validates; each kind of bad input fails before
 any compute with a one-line error, a non-zero exit and no traceback."""
+import json
 import os
 from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
 
-from conftest import cli
+from conftest import TINY, cli, run_dirs
 from discor_platform.__main__ import config_dir
 from discor_platform.config.precheck import group_options, is_user_group, user_groups
 from discor_platform.config.schema import register
@@ -143,6 +144,40 @@ def test_run_dir_is_a_function_of_the_configuration(workdir):
     assert run_dir_name(ch, ["trainer.progress_bar=false", "threads=1", "logger=wandb"], 3) == base
     # the device does: device=cpu,cuda are two runs (one may still resume the other's directory)
     assert run_dir_name(ch, ["device=cuda"], 3) != run_dir_name(ch, ["device=cpu"], 3)
+
+
+def test_run_dir_names_the_task_game_or_id_an_override_gives_the_env(tmp_path, monkeypatch):
+    from discor_platform.rundir import env_label, run_dir_name
+
+    monkeypatch.chdir(tmp_path)
+    mt1 = {"experiment": None, "env": "mt1", "algo": "sac"}
+    path = run_dir_name(mt1, ["env=mt1", "env.task=door-open-v3"], 0)
+    assert path.endswith(os.path.join("runs", "default", "mt1-door-open-v3", "sac", "seed0"))  # named, not hashed
+    assert run_dir_name(mt1, ["env.task=door-open-v3", "algo.batch_size=8"], 0) != path
+    atari = {"experiment": None, "env": "atari", "algo": "dqn"}
+    assert os.path.join("atari-space_invaders", "dqn", "seed1") in run_dir_name(atari, ["env.game='space_invaders'"], 1)
+    assert env_label("pendulum", ["env.id=MountainCarContinuous-v0"]) == "pendulum-MountainCarContinuous-v0"
+    assert env_label("pendulum", ["env.id=my_envs.toy:Toy-v0"]) == "pendulum-my_envs.toy_Toy-v0"  # one path part
+    assert env_label("pendulum", ["seed=1"]) == "pendulum"
+    # A run made when the task went into the hash keeps its directory: the same command resumes it.
+    # sha1("env.task=door-open-v3")[:8] = 689dd550, the hash of the old name
+    hashed = os.path.join(tmp_path, "results", "runs", "default", "mt1", "sac-689dd550", "seed0")
+    os.makedirs(hashed)
+    assert run_dir_name(mt1, ["env.task=door-open-v3"], 0) == hashed
+    os.makedirs(path)  # unless the named one exists too
+    assert run_dir_name(mt1, ["env.task=door-open-v3"], 0) == path
+
+
+def test_a_run_of_an_overridden_env_id_is_named_recorded_and_reported_by_it(workdir):
+    import pandas as pd
+    from discor_platform.report import report
+
+    cli(TINY + ["env=pendulum", "env.id=Pendulum-v1", "algo=sac", "trainer.mc_value_error=false"], workdir)
+    (run,) = run_dirs(workdir)
+    assert run.parts[-4:] == ("smoke", "pendulum-Pendulum-v1", "sac", "seed0")
+    assert json.loads((run / "run.json").read_text())["env"] == "pendulum-Pendulum-v1"
+    report([workdir / "results"], workdir / "report", quiet=True)
+    assert set(pd.read_csv(workdir / "report" / "summary.csv")["env"]) == {"pendulum-Pendulum-v1"}
 
 
 @pytest.mark.parametrize("algo,base,weighting", [("per_sac", "sac", "per"), ("discor_sac", "sac", "discor"),
