@@ -4,6 +4,7 @@ of seeds=K) in ``<sweep dir>/runs.txt`` (a file, so jobs in other processes or o
 nodes count too)."""
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,10 @@ class ReportOnMultirunEnd(Callback):
         self.sweep_dir = None
 
     def on_multirun_start(self, config: Any, **kwargs: Any) -> None:
+        from discor_platform.analysis.watch import ENDED
+
         self.sweep_dir = Path(str(config.hydra.sweep.dir)).resolve()
+        (self.sweep_dir / ENDED).unlink(missing_ok=True)  # the same sweep folder again: it runs again
 
     def on_job_start(self, config: Any, **kwargs: Any) -> None:
         from hydra.core.hydra_config import HydraConfig
@@ -40,6 +44,10 @@ class ReportOnMultirunEnd(Callback):
     def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
         if "launcher" in config.hydra and config.hydra.launcher.get("wait", True) is False:
             return  # the jobs were only submitted; the launcher said how to report later
+        if self.sweep_dir is not None and self.sweep_dir.is_dir():  # report --watch stops here
+            from discor_platform.analysis.watch import ENDED
+
+            (self.sweep_dir / ENDED).write_text(time.strftime("%Y-%m-%dT%H:%M:%S%z") + "\n")
         if not self.enabled or self.sweep_dir is None or not (self.sweep_dir / "runs.txt").is_file():
             return
         from discor_platform.report import report
