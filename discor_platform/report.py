@@ -4,6 +4,7 @@ tables, figures and the offline dashboard ``index.html``."""
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import shutil
 import sys
@@ -11,7 +12,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from discor_platform.analysis import aggregate as agg
-from discor_platform.analysis import dashboard, figures, panels
+from discor_platform.analysis import dashboard, figures, panels, summary_table
 from discor_platform.analysis.style import Style, x_unit
 from discor_platform.analysis.collect import collect, config_names, differences, extra_metrics, tidy_eval, tidy_train
 from discor_platform.analysis.tidy_file import write_evaluations
@@ -43,7 +44,8 @@ class _Isolated:
 
 
 def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: bool = False,
-           nontrivial: float = 0.0, compress: bool = False) -> Path:
+           nontrivial: float = 0.0, compress: bool = False, live: Optional[float] = None) -> Path:
+    """``live``: the page is rewritten every this many seconds (report --watch): it says so and reloads."""
     runs, skipped = collect(paths)
     say = _progress(quiet)
     out = Path(out)
@@ -56,7 +58,7 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         say(f"{len(table):,} evaluation rows from {len(runs)} runs: writing the tidy table")
     write_evaluations(table, out, compress)
     train = tidy_train(runs)
-    figs, summary_md, finals = [], "no finished evaluations yet\n", {}
+    figs, summ, finals = [], None, {}
     metric = agg.metric_of(table)
     style = Style(list(config_names(runs).values()),
                   {r.label["env"]: x_unit(r.label["suite"], str(r.config.get("trainer.source", "online"))) for r in runs})
@@ -85,8 +87,7 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
         if not counts.empty:
             summ = summ.merge(counts, on=["env", "config"], how="left")
         summ.to_csv(out / "summary.csv", index=False)
-        summary_md = agg.summary_markdown(summ, metric)
-        (out / "summary.md").write_text(summary_md)
+        (out / "summary.md").write_text(agg.summary_markdown(summ, metric))
         finals = {(r.config_id, int(r.seed)): r.value for r in final.itertuples()}
         if long_input:
             say("drawing the figures")
@@ -151,8 +152,11 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
     diverged = [{"path": os.path.relpath(r.path, out),
                  "reason": "at step {step}: {quantity} not finite".format(**r.info.get("diverged", {"step": "?", "quantity": "?"}))}
                 for r in runs if r.status == "diverged"]
-    index = dashboard.write(out, rows, figs, listed, summary_md, title or f"discor_platform results: {out.name}",
-                            partly_read=partly, diverged=diverged, failed_figures=safe.failed)
+    summary_html = summary_table.to_html(summ, metric, summary_table.setup(runs))
+    glossary = summary_table.glossary_html(list(table.columns) + list(train.columns))
+    index = dashboard.write(out, rows, figs, listed, summary_html, title or f"discor_platform results: {out.name}",
+                            partly_read=partly, diverged=diverged, failed_figures=safe.failed, live=live,
+                            glossary_html=glossary)
     if not quiet:
         also = f" ({len(partly)} partly read)" if partly else ""
         also += f" ({len(diverged)} diverged)" if diverged else ""
@@ -177,7 +181,14 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help="multi-task envs: count tasks whose mean final value exceeds this (default 0: any success)")
     p.add_argument("--compress", action="store_true",
                    help="write the tidy table as evaluations/<env>.csv.gz (for a committed results record)")
+    p.add_argument("--watch", action="store_true",
+                   help="rewrite the report every --every seconds while runs train, until they (and the sweep "
+                        "folders given) have ended; the page reloads itself")
+    p.add_argument("--every", type=float, default=30.0, help="--watch: seconds between reports (default 30)")
     a = p.parse_args(argv)
+    if a.every <= 0:
+        print(f"discor_platform.report: error: --every must be > 0 seconds, got {a.every:g}", file=sys.stderr)
+        return 2
     missing = [str(x) for x in a.paths if not x.exists()]
     if missing:
         print(f"discor_platform.report: error: no such path: {', '.join(missing)}", file=sys.stderr)
@@ -185,7 +196,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.out.exists() and not a.out.is_dir():
         print(f"discor_platform.report: error: --out {a.out} is a file, not a folder; pass a folder", file=sys.stderr)
         return 2
-    report(a.paths, a.out, a.title, nontrivial=a.nontrivial, compress=a.compress)
+    write = functools.partial(report, a.paths, a.out, a.title, nontrivial=a.nontrivial, compress=a.compress)
+    if a.watch:
+        from discor_platform.analysis.watch import watch
+
+        watch(a.paths, lambda live: write(quiet=live is not None, live=live), a.every)
+    else:
+        write()
     return 0
 
 

@@ -59,3 +59,17 @@ def test_screenshot_is_not_blank(page, tmp_path):
     assert proc.returncode == 0 and shot.is_file(), proc.stderr[-2000:]
     pixels = matplotlib.image.imread(shot)
     assert pixels.shape[0] >= 800 and pixels.std() > 0.05  # text and figures, not a white page
+
+
+def test_the_summary_table_comes_first_with_how_each_score_was_made(page, tmp_path):
+    dom = _chromium(tmp_path, "--dump-dom", page.as_uri())
+    assert dom.returncode == 0 and not _console_errors(dom.stderr), dom.stderr[-2000:]
+    html = dom.stdout
+    assert html.index('id="summary"') < html.index('id="figures"') < html.index('id="runs"')
+    table = html[html.index('id="summary"'):html.index("</table>", html.index('id="summary"'))]
+    rows = re.findall(r"<tr><td>(\w+)</td><td>(\w+)</td>", table)
+    assert sorted(rows) == [(e, a) for e in ("alpha", "beta") for a in ("discor_sac", "sac")]
+    assert table.count("100 environment steps") == 4 and table.count("2: 0, 1") == 4  # budget; seeds
+    assert "(no .hydra/overrides.yaml)" in table  # these synthetic runs have no command to show
+    assert "<pre>" not in html.split('id="runs"')[0]  # no raw Markdown above the runs
+    assert "the undiscounted evaluation return" in html and 'id="glossary"' in html

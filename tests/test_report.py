@@ -197,3 +197,55 @@ def test_one_seed_has_no_interval_and_says_so(tmp_path):
     report([tmp_path / "runs"], tmp_path / "out", quiet=True)
     md = (tmp_path / "out" / "summary.md").read_text()
     assert "| 1 | 0.478 (n = 1, no interval) |" in md and "[0.478, 0.478]" not in md
+
+
+def test_summary_table_shows_each_configurations_command_without_its_seed(tmp_path):
+    from discor_platform.analysis.summary_table import setup, to_html
+
+    for s in (0, 1):
+        run = make_run(tmp_path / "runs", env="pendulum", algo="sac", seed=s)
+        (run / ".hydra" / "overrides.yaml").write_text(f"- env=pendulum\n- seed={s}\n- algo.batch_size=64\n")
+    runs, _ = collect([tmp_path / "runs"])
+    how = setup(runs)
+    assert list(how) == [("pendulum", "sac")]
+    assert how[("pendulum", "sac")] == {"command": "python -m discor_platform env=pendulum algo.batch_size=64",
+                                        "seeds": [0, 1], "budget": "100 environment steps", "network": "—"}
+    summ = pd.DataFrame([{"env": "pendulum", "config": "sac", "n_seeds": 1, "mean": -150.0, "ci_low": -150.0,
+                          "ci_high": -150.0, "iqm": -150.0, "partial_runs": 0}])
+    page = to_html(summ, "return_mean", how)
+    assert "(n = 1, no interval)" in page and "algo.batch_size=64" in page and "seed=" not in page
+    assert "Pendulum: a random policy scores about -1200 to -1500" in page
+
+
+def test_configuration_names_carry_the_experiment_and_the_run_directory_hash(tmp_path):
+    import shutil
+
+    import yaml
+
+    from discor_platform.analysis.collect import config_names
+
+    def edit(run, **changes):
+        cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        for key, value in changes.items():
+            *parents, leaf = key.split(".")
+            node = cfg
+            for p in parents:
+                node = node.setdefault(p, {})
+            node[leaf] = value
+        (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
+
+    edit(make_run(tmp_path / "a", seed=0), experiment="gym")
+    make_run(tmp_path / "b", seed=0)  # experiment "synthetic"
+    runs, _ = collect([tmp_path / "a", tmp_path / "b"])
+    assert sorted(config_names(runs).values()) == ["gym: sac", "synthetic: sac"]
+    # More than four differences: the name ends with the hash of the run directory's name.
+    for i, digest in enumerate(("1234abcd", "89abcdef")):
+        run = make_run(tmp_path / "c" / str(i), seed=0)
+        edit(run, **{f"algo.k{j}": i for j in range(5)})
+        target = run.parent.parent / f"sac-{digest}" / "seed0"
+        target.parent.mkdir()
+        shutil.move(run, target)
+    runs, _ = collect([tmp_path / "c"])
+    names = sorted(config_names(runs).values())
+    assert [n.rsplit(" #", 1)[1] for n in names] == ["1234abcd]", "89abcdef]"], names
+    assert names[0].startswith("sac [algo.k0=0, algo.k1=0, algo.k2=0, algo.k3=0, ...")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import time
 from datetime import datetime
 from dataclasses import dataclass, field
@@ -195,15 +196,29 @@ def _varies(key: str, configs) -> bool:
     return len({json.dumps(c.get(key), default=str) for c in configs}) > 1
 
 
+def run_dir_hash(path: Path) -> str:
+    """The hash of a run directory's name (``sac-1be212c7`` -> ``1be212c7``), '' without one."""
+    name = Path(path).parent.name
+    return name.rsplit("-", 1)[1] if re.fullmatch(r".+-[0-9a-f]{8}", name) else ""
+
+
 def config_names(runs: List[Run]) -> Dict[str, str]:
-    """A readable, unique name per configuration: the algo plus what differs."""
+    """A readable, unique name per configuration: the experiment where runs of several are
+    compared, the algo, what differs (four keys at most, then the run directory's hash, which
+    finds its runs on disk)."""
     algo = {r.config_id: r.label["algo"] for r in runs}
+    experiment = {r.config_id: r.label["experiment"] for r in runs}
+    where = {}
+    for r in sorted(runs, key=lambda r: str(r.path)):
+        where.setdefault(r.config_id, run_dir_hash(r.path) or r.config_id[:6])
     names = {}
     for cid, diff in differences(runs).items():
+        diff = dict(diff)
+        prefix = f"{experiment[cid]}: " if diff.pop("experiment", None) is not None else ""
         shown = ", ".join(f"{k}={v}" for k, v in list(diff.items())[:4])
         if len(diff) > 4:
-            shown += f", ... #{cid[:6]}"
-        names[cid] = f"{algo[cid]} [{shown}]" if shown else algo[cid]
+            shown += f", ... #{where[cid]}"
+        names[cid] = prefix + (f"{algo[cid]} [{shown}]" if shown else algo[cid])
     return names
 
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import html
 import json
 import os
+import time
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 _SCRIPT = """
 const sel = {suite: document.getElementById('f-suite'), env: document.getElementById('f-env'),
@@ -40,6 +41,8 @@ td,th{border:1px solid #ccc;padding:3px 6px;text-align:left;vertical-align:top} 
 .finished{color:#1a7f37}.running{color:#0969da}.failed{color:#cf222e}.stale{color:#9a6700}.stopped{color:#9a6700}
 figure{display:inline-block;margin:6px;border:1px solid #ddd;padding:4px} figure img{max-width:560px}
 .filters select{margin-right:1em} pre{margin:0;font-size:11px;max-width:520px;overflow:auto}
+#summary code{font-size:11px} .note{font-size:13px;max-width:1100px} dt{font-weight:bold;margin-top:4px}
+dd{margin-left:1.5em;font-size:13px;max-width:900px}
 """
 
 
@@ -52,8 +55,9 @@ def _options(name: str, values) -> str:
     return f'<label>{_e(name)} <select id="f-{_e(name)}"><option value="*">all</option>{opts}</select></label>'
 
 
-def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_md: str, title: str,
-          partly_read: List[dict] = (), diverged: List[dict] = (), failed_figures: List[dict] = ()) -> Path:
+def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict], summary_html: str, title: str,
+          partly_read: List[dict] = (), diverged: List[dict] = (), failed_figures: List[dict] = (),
+          live: Optional[float] = None, glossary_html: str = "") -> Path:
     rows = []
     for r in runs:
         rel = os.path.relpath(r["path"], out)
@@ -77,15 +81,23 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in partly_read) + "</ul>") if partly_read else ""
     failed_html = ("<h2>Figures not drawn</h2><ul id=\"failed-figures\">" + "".join(
         f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in failed_figures) + "</ul>") if failed_figures else ""
+    refresh, banner = "", ""
+    if live is not None:  # report --watch: the page follows the runs
+        running = sum(r["status"] == "running" for r in runs)
+        refresh = f'<meta http-equiv="refresh" content="{max(1, round(live))}">'
+        banner = (f'<p id="live" class="running">Live: written at {_e(time.strftime("%Y-%m-%d %H:%M:%S"))}, '
+                  f"rewritten every {live:g} s while runs train; {running} of {len(runs)} runs are running "
+                  "(their last evaluations are not final).</p>")
     page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title><style>{_STYLE}</style></head>
-<body><h1>{_e(title)}</h1>
+<html lang="en"><head><meta charset="utf-8">{refresh}<title>{_e(title)}</title><style>{_STYLE}</style></head>
+<body><h1>{_e(title)}</h1>{banner}
 <p>{len(runs)} runs ({_e(", ".join(f"{k}: {v}" for k, v in _counts(runs).items()))}); seeds are the unit of every
 statistic; configurations that differ in anything but the seed are never pooled.</p>
+<h2>Summary</h2>{summary_html}
 <div class="filters">{_options("suite", [r["suite"] for r in runs])}{_options("env", [r["env"] for r in runs])}
 {_options("algo", [r["algo"] for r in runs])} <span><b id="shown">{len(runs)}</b> runs shown</span></div>
 <h2>Figures</h2><div id="figures">{figs}</div>
-<h2>Summary</h2><pre>{_e(summary_md)}</pre>
+<h2>What the figures show</h2>{glossary_html}
 <h2>Runs</h2><table id="runs"><thead><tr><th>experiment</th><th>env</th><th>configuration</th><th>seed</th>
 <th>status</th><th>last step</th><th>final value</th><th>differs from siblings</th><th>directory</th><th>config</th>
 </tr></thead><tbody>{"".join(rows)}</tbody></table>

@@ -160,8 +160,11 @@ def performance_profiles(matrices, out: Path, colors=None) -> str:
     with seeded_global_rng():  # its CI bands are a bootstrap too
         profiles, cis = rly.create_performance_profile(matrices, taus)
     fig, ax = plt.subplots(figsize=(5, 3.5))
+    # A dash per method: two methods with the same profile would otherwise hide one another.
+    dashes = {name: ("-", "--", ":", "-.")[i % 4] for i, name in enumerate(profiles)}
     plot_utils.plot_performance_profiles(profiles, taus, performance_profile_cis=cis, ax=ax, colors=colors,
-                                         xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$")
+                                         xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$",
+                                         linestyles=dashes, labelsize="medium", ticklabelsize="small")
     legend(ax)
     return _save(fig, out, "performance_profiles")[0]
 

@@ -1,0 +1,96 @@
+"""The dashboard's first table: per environment and configuration the final score with its
+interval, and how it was made (command, budget, network, seeds), then what a good score is
+and what the figures' quantities mean. Every string from a run is escaped."""
+from __future__ import annotations
+
+import html
+from typing import Dict, List
+
+import pandas as pd
+import yaml
+
+# What a reader needs to judge a score, per env label (the facts are in tests/test_learning.py
+# and the envs' definitions), then per metric.
+GOOD_SCORE = {
+    "pendulum": "Pendulum: a random policy scores about -1200 to -1500; about -150 to -200 swings up and holds",
+    "cartpole": "CartPole-v1: 500 is the maximum (every step balanced); a random policy scores about 22",
+}
+METRIC_MEANING = {
+    "return_mean": "the undiscounted evaluation return (higher is better)",
+    "success_rate": "the fraction of evaluation episodes that succeed (MetaWorld; 1 is every one)",
+    "normalized_return": "(R − R_random) / (R_optimal − R_random): 1 is the optimal policy, 0 a random one",
+    "value_error": "Σ d^π |Q − Q*|, the value error of the paper's analysis (lower is better)",
+}
+# Captions for what a reader cannot guess (mc_*: the Monte-Carlo check of the critics).
+GLOSSARY = [
+    ("mc_q_abs_error", "mean |Q(s, a) − G| over evaluation episodes of the policy the critic evaluates, G the "
+                       "discounted return-to-go (the critic's true error, measured)"),
+    ("mc_return_to_go_mean", "the mean of those returns-to-go G"),
+    ("mc_delta_mean", "DisCor's error estimate Δ(s, a) on the same pairs"),
+    ("mc_delta_covers_frac", "Δ covers: the fraction of pairs with Δ ≥ |Q − G|, the paper's claim that Δ "
+                             "upper-bounds the error"),
+    ("mc_delta_spearman", "Spearman: the rank correlation of Δ with |Q − G| (1: Δ orders the errors rightly)"),
+    ("ESS", "weight_ess: the effective sample size of a batch's weights, (Σw)² / Σw², as a fraction of the batch "
+            "(1: uniform)"),
+    ("τ", "DisCor's temperature in its weights w ∝ exp(−γ Σ Δ̄(s′, a′) / τ), a moving average of the error "
+          "model's estimates (App. H.2); in a performance profile, τ is the normalised score on the x axis"),
+]
+
+
+def _e(x) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _command(run) -> str:
+    """The run's command line without its seed (the seeds are their own column)."""
+    try:
+        overrides = yaml.safe_load((run.path / ".hydra" / "overrides.yaml").read_text()) or []
+    except (OSError, yaml.YAMLError):
+        return "(no .hydra/overrides.yaml)"
+    kept = [str(o) for o in overrides if not str(o).split("=", 1)[0].lstrip("+~") in ("seed", "seeds")]
+    return "python -m discor_platform " + " ".join(kept)
+
+
+def setup(runs) -> Dict[tuple, dict]:
+    """(env, configuration name) -> command, budget, network and seeds of its runs."""
+    from discor_platform.analysis.collect import config_names
+    from discor_platform.analysis.style import x_unit
+
+    names, out = config_names(runs), {}
+    for r in sorted(runs, key=lambda r: int(r.label["seed"])):
+        key = (r.label["env"], names[r.config_id])
+        row = out.setdefault(key, {"command": _command(r), "seeds": [],
+                                   "budget": f"{int(r.config.get('trainer.total_steps', 0)):,} "
+                                             f"{x_unit(r.label['suite'], str(r.config.get('trainer.source', 'online')))}",
+                                   "network": str(r.config.get("algo.hidden_sizes", "—"))})
+        row["seeds"].append(int(r.label["seed"]))
+    return out
+
+
+def to_html(summ: pd.DataFrame, metric: str, how: Dict[tuple, dict]) -> str:
+    if summ is None or summ.empty:
+        return "<p>No finished evaluations yet.</p>"
+    rows = []
+    for r in summ.itertuples():
+        partial = f" ({r.partial_runs} partial)" if r.partial_runs else ""
+        interval = f"[{r.ci_low:.3g}, {r.ci_high:.3g}]" if r.n_seeds > 1 else "(n = 1, no interval)"
+        h = how.get((r.env, r.config), {})
+        seeds = ", ".join(map(str, h.get("seeds", [])))
+        rows.append(f"<tr><td>{_e(r.env)}</td><td>{_e(r.config)}</td><td>{_e(f'{r.mean:.3g}')} {_e(interval)}</td>"
+                    f"<td>{_e(f'{r.iqm:.3g}')}</td><td>{_e(r.n_seeds)}{_e(partial)}: {_e(seeds)}</td>"
+                    f"<td>{_e(h.get('budget', ''))}</td><td>{_e(h.get('network', ''))}</td>"
+                    f"<td><code>{_e(h.get('command', ''))}</code></td></tr>")
+    good = [GOOD_SCORE[env] for env in sorted(set(summ["env"])) if env in GOOD_SCORE]
+    meaning = METRIC_MEANING.get(metric, "")
+    notes = f"<p class=\"note\"><b>{_e(metric)}</b>: {_e(meaning)}. " if meaning else "<p class=\"note\">"
+    notes += " ".join(_e(g) + "." for g in good) + " Intervals: 95% bootstrap over seeds; IQM: interquartile mean.</p>"
+    return (f'<table id="summary"><thead><tr><th>env</th><th>configuration</th><th>final {_e(metric)} '
+            f"(mean [95% CI])</th><th>IQM</th><th>seeds</th><th>budget</th><th>network</th><th>command</th></tr>"
+            f"</thead><tbody>{''.join(rows)}</tbody></table>{notes}")
+
+
+def glossary_html(present: List[str]) -> str:
+    """The glossary entries whose quantity the report shows (``present``: its metric names)."""
+    present = set(present) | ({"ESS"} if "weight_ess" in present else set()) | {"τ"}
+    shown = [(k, v) for k, v in GLOSSARY if k in present]
+    return '<dl id="glossary">' + "".join(f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in shown) + "</dl>"
