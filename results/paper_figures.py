@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Tuple
 
 import matplotlib
 
@@ -137,7 +137,8 @@ def motivation(name: str) -> None:
         for j, network in enumerate(("mlp", "tabular")):
             ax = axes[i, j]
             for m in ("onpolicy", "replay", "uniform"):
-                sel = {"algo.weighting.name": m, "algo.network": network, "algo.legacy_rtol_latch": True, "algo.alpha": e}
+                sel = {"algo.weighting.name": m, "algo.network": network, "algo.legacy_rtol_latch": True,
+                       "algo.alpha": e}
                 steps, v = curves("tabular_motivation", sel, "grid16randomobs", "value_error")
                 if not len(steps):
                     continue
@@ -238,7 +239,8 @@ def tree(name: str) -> None:
 
 def gym(name: str) -> None:
     """Fig. 15: the clean-reward evaluation return of SAC, PER-SAC and DisCor-SAC."""
-    panels = [("gym_noisy", "halfcheetah", "HalfCheetah-v5, reward + N(0, 1)"), ("gym", "halfcheetah", "HalfCheetah-v5, clean reward"),
+    panels = [("gym_noisy", "halfcheetah", "HalfCheetah-v5, reward + N(0, 1)"),
+              ("gym", "halfcheetah", "HalfCheetah-v5, clean reward"),
               ("gym_noisy", "hopper", "Hopper-v5, reward + N(0, 1)")]
     names = {"uniform": ("SAC", "uniform"), "per": ("PER-SAC", "per"), "discor": ("DisCor-SAC", "discor")}
     fig, axes = plt.subplots(1, len(panels), figsize=(10, 2.8), squeeze=False)
@@ -258,7 +260,8 @@ def gym(name: str) -> None:
         ax.ticklabel_format(axis="x", style="sci", scilimits=(3, 3))
     axes[0, 0].set_ylabel("evaluation return\n(clean reward, 10 episodes)")
     fig.suptitle("Gym MuJoCo (paper Fig. 15), our budgets (100k and 50k steps of the paper's 1M)", y=1.03)
-    legend_outside(fig, list(handles.values()), list(handles), f"n = {'/'.join(map(str, sorted(ns)))} seeds; {INTERVAL}")
+    legend_outside(fig, list(handles.values()), list(handles),
+                   f"n = {'/'.join(map(str, sorted(ns)))} seeds; {INTERVAL}")
     save(fig, name)
 
 

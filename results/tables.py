@@ -130,8 +130,10 @@ def main() -> None:
                 ("value_error", "mean", "value error E_k, mean over the 300 iterations"),
                 ("corr_visitation_bellman_error", "mean", "corr(d^pi_k, Bellman error after the update), mean over "
                                                           "iterations (Section 3)"),
-                ("corr_visitation_value_error_change", "mean", "corr(d^pi_k, change in |Q - Q*|), mean over iterations"),
-                ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over iterations"),
+                ("corr_visitation_value_error_change", "mean", "corr(d^pi_k, change in |Q - Q*|), mean over "
+                                                               "iterations"),
+                ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over "
+                                              "iterations"),
                 ("delta_spearman", "mean", "Spearman(Delta_k, |Q_k - Q*|), mean over iterations"),
                 ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
             for entropy in ("0.01", "0.1"):
@@ -141,7 +143,8 @@ def main() -> None:
         for metric, reduce, what in (
                 ("normalized_return_smoothed", "last", "final smoothed normalised return"),
                 ("value_error", "last", "final value error E_k"),
-                ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over iterations"),
+                ("delta_covers_frac", "mean", "fraction (under d^pi_k) with Delta_k >= |Q_k - Q*|, mean over "
+                                              "iterations"),
                 ("delta_spearman", "mean", "Spearman(Delta_k, |Q_k - Q*|), mean over iterations"),
                 ("weights_tv_oracle", "mean", "TV(DisCor's weights, the oracle's), mean over iterations")):
             out += [f"## tabular_discor_variants (why exact DisCor trails uniform): {what}", "",

@@ -138,7 +138,8 @@ class Ordering:
         what = {"final": "final", "mean": "mean over iterations", "late": f"mean over k >= {K0}"}[self.stat]
         where = "mean over 8 MDPs" if len(self.envs) == 8 else ", ".join(self.envs)
         if self.op == "slower":
-            return f"iterations until normalized_return stays >= 0.9, depth {self.envs[0]}" + (" (ours)" if self.ours else "")
+            return (f"iterations until normalized_return stays >= 0.9, depth {self.envs[0]}"
+                    + (" (ours)" if self.ours else ""))
         return f"{self.metric}, {what}, {where}" + (" (ours)" if self.ours else "")
 
 
@@ -165,7 +166,8 @@ class Row:
         else:
             v = "not reproduced"
         summary = f"{v} ({len(held)} of {len(stated)} stated orderings hold, {len(contradicted)} contradicted)"
-        return f"not tested as stated: {self.as_stated}; by the orderings alone, {summary}" if self.as_stated else summary
+        return (f"not tested as stated: {self.as_stated}; by the orderings alone, {summary}" if self.as_stated
+                else summary)
 
 
 def _exact(entropy: float) -> Callable[..., Ordering]:
@@ -221,7 +223,8 @@ def rows() -> List[Row]:
     for e in (0.01,):
         def lo(text, a, op, b, exp_b=None, e=e):
             return Ordering(f"{text} (entropy {e})", "tabular_latch_off", {**a, "algo.alpha": e}, op,
-                            {**b, "algo.alpha": e}, "normalized_return_smoothed", "final", three, ours=True, exp_b=exp_b)
+                            {**b, "algo.alpha": e}, "normalized_return_smoothed", "final", three, ours=True,
+                            exp_b=exp_b)
         latch += [lo("latch off: oracle >= DisCor", off(ORACLE), ">=", off(DISCOR)),
                   lo("latch off: DisCor > uniform", off(DISCOR), ">", off(w("uniform"))),
                   lo("latch off: oracle > uniform", off(ORACLE), ">", off(w("uniform"))),
@@ -229,8 +232,8 @@ def rows() -> List[Row]:
                   lo("DisCor: latch off > latched", off(DISCOR), ">", DISCOR, exp_b="tabular_exact"),
                   lo("oracle: latch off > latched", off(ORACLE), ">", ORACLE, exp_b="tabular_exact")]
     out.append(Row("1 (latch off)", "Sensitivity of row 1 to Fu et al.'s rtol latch (on in every other row, as in "
-                                    "their code): with it off each fit runs to its own rtol or 300 Adam steps; uniform, "
-                                    "DisCor and the oracle on 3 MDPs at entropy 0.01", latch))
+                                    "their code): with it off each fit runs to its own rtol or 300 Adam steps; "
+                                    "uniform, DisCor and the oracle on 3 MDPs at entropy 0.01", latch))
     out.append(Row("2", "Value error E_k falls for DisCor and the oracle, stalls for on-policy and replay "
                         "(Fig. 4, 11, 12): final E_k lower", r2))
     out.append(Row("3", "PER is slow on the sparse-reward grids (captions of Figs. 11, 12): its normalised return, "
@@ -325,7 +328,8 @@ def main() -> None:
         lines = [o.judge() for o in row.orderings]
         out += [f"## Row {row.number}: {row.claim}", "", f"**Verdict: {row.verdict()}**", ""]
         out += [f"- {n}" for n in row.notes] + ([""] if row.notes else [])
-        out += ["| ordering | statistic | A | B | A - B [95% CI] | outcome |", "|---|---|---|---|---|---|"] + lines + [""]
+        out += ["| ordering | statistic | A | B | A - B [95% CI] | outcome |",
+                "|---|---|---|---|---|---|"] + lines + [""]
     out += replication()
     print("\n".join(out))
 
