@@ -70,7 +70,10 @@ def pair(rule: str, seconds: float) -> dict:
     second = _spawn(rule, seconds)
     a, b = (json.loads(p.communicate()[0].splitlines()[-1]) for p in (second, first))
     lo, hi = a["stamps"][0], a["stamps"][-1]  # the second run's learning window
-    rate = lambda s: sum(lo <= t <= hi for t in s["stamps"]) / (hi - lo)
+
+    def rate(s):
+        return sum(lo <= t <= hi for t in s["stamps"]) / (hi - lo)
+
     return {"first": rate(b), "second": rate(a), "first_threads": b["threads"], "second_threads": a["threads"]}
 
 

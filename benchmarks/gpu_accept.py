@@ -222,7 +222,8 @@ class Accept:
             with tempfile.TemporaryDirectory() as cwd:
                 same_dir = ["hydra.run.dir=run"]  # the device names the run directory: resume this one
                 proc = subprocess.Popen([sys.executable, "-m", "discor_platform", *self._run_args(first), *same_dir],
-                                        cwd=cwd, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                        cwd=cwd, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                        text=True)
                 _wait_for(lambda: list(Path(cwd).rglob("checkpoints/step_*/COMPLETE")) or proc.poll() is not None)
                 proc.send_signal(signal.SIGTERM)
                 proc.communicate(timeout=300)
@@ -378,8 +379,8 @@ def main() -> int:
 
 
 def _summary(report: dict) -> str:
-    lines = [f"# GPU acceptance on {report['device']}{' (smoke)' if report['smoke'] else ''}: {report['seconds']} s", "",
-             "| section | status | seconds | detail |", "| --- | --- | --- | --- |"]
+    lines = [f"# GPU acceptance on {report['device']}{' (smoke)' if report['smoke'] else ''}: {report['seconds']} s",
+             "", "| section | status | seconds | detail |", "| --- | --- | --- | --- |"]
     for name, s in report["sections"].items():
         detail = s["detail"] if s["status"] != "FAIL" else s["detail"].strip().splitlines()[-1]
         if isinstance(detail, dict):

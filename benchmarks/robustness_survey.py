@@ -65,8 +65,10 @@ BAD_INPUTS = [
     ("choice", ["logger=wandb", "logger.wandb_mode=bogus"]),
     ("incompatible", ["env=pendulum", "algo=dqn"]), ("incompatible", ["env=cartpole", "algo=sac"]),
     ("incompatible", ["env=pendulum", "algo=fqi"]), ("incompatible", ["env=cliffwalk", "algo=fqi"]),
-    ("incompatible", ["algo=sac", "algo/weighting=onpolicy"]), ("incompatible", ["algo=sac", "algo/weighting=discor_oracle"]),
-    ("incompatible", ["env=mt10", "algo=dqn"]), ("incompatible", ["env=cliffwalk", "algo=fqi", "trainer=exact", "seeds=2"]),
+    ("incompatible", ["algo=sac", "algo/weighting=onpolicy"]),
+    ("incompatible", ["algo=sac", "algo/weighting=discor_oracle"]),
+    ("incompatible", ["env=mt10", "algo=dqn"]),
+    ("incompatible", ["env=cliffwalk", "algo=fqi", "trainer=exact", "seeds=2"]),
     ("incompatible", ["env=cliffwalk", "algo=dqn", "trainer=exact"]),
     ("device", ["device=tpu"]), ("device", ["device=cuda"]), ("device", ["device=cuda:5"]), ("device", ["device=mps"]),
     ("seed", ["seed=-1"]), ("seed", ["seeds=-2"]), ("seed", ["seeds=[-1,2]"]), ("seed", ["seeds=[1,1]"]),
@@ -93,7 +95,8 @@ BAD_INPUTS = [
     ("memory", ["algo.hidden_sizes=[100000,100000,100000]"]), ("memory", ["seeds=4", "algo.replay_size=100000000000"]),
     ("wandb", ["logger=wandb", "logger.wandb_project=" + "p" * 300]),
     ("wandb", ["logger=wandb", "logger.wandb_project=a/b"]), ("wandb", ["logger=wandb", "logger.wandb_entity=a#b"]),
-    ("bounds", ["algo.log_std_min=3"]), ("bounds", ["env=cartpole", "algo=dqn", "algo.eps_start=0.1", "algo.eps_end=0.5"]),
+    ("bounds", ["algo.log_std_min=3"]),
+    ("bounds", ["env=cartpole", "algo=dqn", "algo.eps_start=0.1", "algo.eps_end=0.5"]),
     ("bounds", ["env=cartpole", "algo=dqn", "algo.rms_decay=1"]),
     ("bounds", ["env=grid16onehot", "algo=fqi", "trainer=exact", "algo.min_project_steps=50",
                 "algo.max_project_steps=20"]),
@@ -188,7 +191,8 @@ def disk_full():
     with tempfile.TemporaryDirectory() as tmp:
         disk = Path(tmp) / "disk"
         disk.mkdir()
-        if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(disk)], capture_output=True).returncode:
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3m", "tmpfs", str(disk)],
+                          capture_output=True).returncode:
             return "not measured (mounting a tmpfs needs root)"
         try:
             # 256x256 networks: a checkpoint (networks, Adam, replay) no longer fits in 3 MB
@@ -234,7 +238,8 @@ def damaged_runs():
         html = page.read_text() if page.is_file() else ""
         listed = sum(os.path.relpath(r, tmp / "report") in html for r in runs[1:])  # the dashboard's skipped list
         return (f"report exit {out.returncode}, traceback {'Traceback' in out.stderr}, damaged runs listed "
-                f"with a reason {listed}/5; it says: {out.stdout.strip().splitlines()[-1] if out.stdout.strip() else ''}")
+                f"with a reason {listed}/5; it says: "
+                f"{out.stdout.strip().splitlines()[-1] if out.stdout.strip() else ''}")
 
 
 def damaged_directories():
@@ -363,7 +368,8 @@ def main():
         print("damaged runs:", damaged_runs())
     if a.only in (None, "damaged"):
         rows = damaged_directories()
-        print(f"damaged run directories refused in one line, nothing changed: {sum(not r[1] for r in rows)} / {len(rows)}")
+        print(f"damaged run directories refused in one line, nothing changed: "
+              f"{sum(not r[1] for r in rows)} / {len(rows)}")
         for what, problems, last in rows:
             print(f"  {'ok' if not problems else 'NOT CLEAN: ' + ', '.join(problems)} ({what}): {last[:160]}")
     if a.only in (None, "long"):

@@ -1,11 +1,12 @@
 """Tabular exact mode: (1) the exact operators, sparse (as shipped) against a dense einsum
 baseline in the same process, medians of repeats; (2) the projection (FQI's full-batch Adam
 steps) of a whole run with subnormals flushed to zero (as shipped) against IEEE arithmetic, and
-the direct fused-kernel Adam step (as shipped) against torch's Adam.step(), from the same initial network, interleaved, and each against its fp32 matmul floor (the step's matmul
-FLOPs at the measured rate of its largest product); with ``--floor-of RUNS``, the same floor
-for a whole finished sweep (its runs' Adam steps from train.csv, 2 cores); (3) the wall time of one exact-mode run
-per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep runs
-them), and the whole ``experiment=tabular_exact`` sweep extrapolated from them:
+the direct fused-kernel Adam step (as shipped) against torch's Adam.step(), from the same
+initial network, interleaved, and each against its fp32 matmul floor (the step's matmul FLOPs
+at the measured rate of its largest product); with ``--floor-of RUNS``, the same floor for a
+whole finished sweep (its runs' Adam steps from train.csv, 2 cores); (3) the wall time of one
+exact-mode run per MDP and distribution through the real CLI (1 thread, as a 2-job local sweep
+runs them), and the whole ``experiment=tabular_exact`` sweep extrapolated from them:
 sum over (MDP, distribution) x (2 entropies x 4 seeds) / 2 cores.
 
     python benchmarks/tabular_exact.py [--mdps cliffwalk,grid16randomobs] [--iterations 300]

@@ -29,11 +29,13 @@ from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.weighting import make_weighting
 
 SUITES = {
-    "sac_halfcheetah": (["sac", "per_sac", "discor_sac"], EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000), []),
+    "sac_halfcheetah": (["sac", "per_sac", "discor_sac"],
+                        EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000), []),
     # algo=dqn's own network, batch and optimiser (env=cartpole's zoo protocol would change them), as measured
     "dqn_cartpole_mlp": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4,), "discrete", 2, None, None, ["t"], False, 500),
                          ["algo.hidden_sizes=[512]", "algo.batch_size=32", "algo.optimizer=rmsprop", "algo.lr=2.5e-4"]),
-    "dqn_atari_cnn": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4, 84, 84), "discrete", 6, None, None, ["t"], False, 27000),
+    "dqn_atari_cnn": (["dqn", "per_dqn", "discor_dqn"],
+                      EnvSpec((4, 84, 84), "discrete", 6, None, None, ["t"], False, 27000),
                       ["algo.replay_size=5000"]),
 }
 FILL = 50_000
@@ -48,12 +50,15 @@ def build(algo: str, spec: EnvSpec, extra):
     agent = make_agent(cfg.algo, spec, device, cfg.trainer)
     image = len(spec.obs_shape) == 3
     n = min(FILL, cfg.algo.replay_size)
-    replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape, () if spec.action_type == "discrete" else (spec.action_dim,),
+    replay = ReplayBuffer(cfg.algo.replay_size, spec.obs_shape,
+                          () if spec.action_type == "discrete" else (spec.action_dim,),
                           np.int64 if spec.action_type == "discrete" else np.float32, np.uint8 if image else np.float32)
     weighting = make_weighting(cfg.algo.weighting, agent, replay, 1_000_000, device)
     rng = np.random.default_rng(0)
-    obs = rng.integers(0, 255, (n, *spec.obs_shape)).astype(np.uint8) if image else rng.normal(size=(n, *spec.obs_shape))
-    act = rng.integers(0, spec.action_dim, n) if spec.action_type == "discrete" else rng.uniform(-1, 1, (n, spec.action_dim))
+    obs = (rng.integers(0, 255, (n, *spec.obs_shape)).astype(np.uint8) if image
+           else rng.normal(size=(n, *spec.obs_shape)))
+    act = (rng.integers(0, spec.action_dim, n) if spec.action_type == "discrete"
+           else rng.uniform(-1, 1, (n, spec.action_dim)))
     replay.add(obs, act, rng.normal(size=n), obs[::-1], (rng.random(n) < 0.01).astype(np.float32), np.full(n, 0.99))
     weighting.on_add(np.arange(n))
     return cfg, agent, weighting, replay, rng
@@ -96,7 +101,8 @@ def main() -> None:
                 runs[algo].append(rate(parts[algo], updates))
         med = {algo: statistics.median(r) for algo, r in runs.items()}
         base = med[algos[0]]
-        out[suite] = {algo: {"updates_per_s": round(m, 1), "cost_vs_uniform": round(base / m, 3)} for algo, m in med.items()}
+        out[suite] = {algo: {"updates_per_s": round(m, 1), "cost_vs_uniform": round(base / m, 3)}
+                      for algo, m in med.items()}
         print(suite, json.dumps(out[suite]), flush=True)
     path = Path(__file__).resolve().parent / "out"
     path.mkdir(exist_ok=True)

@@ -145,9 +145,9 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
     else:
         mc_check = None
         if cfg.trainer.mc_value_error and len(spec.tasks) == 1:
-            mc_check = MonteCarloCheck(lambda horizon: make_mc_env(cfg.env, cfg.seed, horizon), time_limit(cfg.env, spec),
-                                       cfg.seed, cfg.trainer.eval_episodes, _mc_probe(agent, weighting, device),
-                                       cfg.algo.gamma, device)
+            mc_check = MonteCarloCheck(lambda horizon: make_mc_env(cfg.env, cfg.seed, horizon),
+                                       time_limit(cfg.env, spec), cfg.seed, cfg.trainer.eval_episodes,
+                                       _mc_probe(agent, weighting, device), cfg.algo.gamma, device)
         evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, mc_check)
     checkpointer, eval_log, train_log, sinks = outputs()
     trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,

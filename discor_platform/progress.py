@@ -36,8 +36,8 @@ class EvaluationLines:
         self._last_said = now
         t0, s0 = self._start
         rate = (step - s0) / (now - t0) if now > t0 and step > s0 else None
-        left = f", {rate:,.0f} steps/s, about {duration((self.total - step) / rate)} to go" if rate and step < self.total \
-            else ""
+        left = (f", {rate:,.0f} steps/s, about {duration((self.total - step) / rate)} to go"
+                if rate and step < self.total else "")
         print(f"discor_platform: {self.where}: step {step:,} of {self.total:,}, evaluation {metric} {value:.4g}{left}",
               file=sys.stderr, flush=True)
 

@@ -60,8 +60,8 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
     train = tidy_train(runs)
     figs, summ, finals = [], None, {}
     metric = agg.metric_of(table)
-    style = Style(list(config_names(runs).values()),
-                  {r.label["env"]: x_unit(r.label["suite"], str(r.config.get("trainer.source", "online"))) for r in runs})
+    units = {r.label["env"]: x_unit(r.label["suite"], str(r.config.get("trainer.source", "online"))) for r in runs}
+    style = Style(list(config_names(runs).values()), units)
 
     safe = _Isolated()
 
@@ -149,8 +149,9 @@ def report(paths: List[Path], out: Path, title: Optional[str] = None, quiet: boo
                      "final": "" if value is None else f"{value:.4g}"})
     listed = [{"path": os.path.relpath(s.path, out), "reason": s.reason} for s in skipped]
     partly = [{"path": os.path.relpath(r.path, out), "reason": note} for r in runs for note in r.notes]
+    unknown = {"step": "?", "quantity": "?"}
     diverged = [{"path": os.path.relpath(r.path, out),
-                 "reason": "at step {step}: {quantity} not finite".format(**r.info.get("diverged", {"step": "?", "quantity": "?"}))}
+                 "reason": "at step {step}: {quantity} not finite".format(**r.info.get("diverged", unknown))}
                 for r in runs if r.status == "diverged"]
     summary_html = summary_table.to_html(summ, metric, summary_table.setup(runs))
     glossary = summary_table.glossary_html(list(table.columns) + list(train.columns))
@@ -175,7 +176,8 @@ def _progress(quiet: bool):
 def main(argv: Optional[List[str]] = None) -> int:
     p = argparse.ArgumentParser(prog="python -m discor_platform.report", description=__doc__.split("\n\n")[0])
     p.add_argument("paths", nargs="+", type=Path, help="run directories or folders holding them")
-    p.add_argument("--out", type=Path, default=Path("results") / "report", help="output folder (default results/report)")
+    p.add_argument("--out", type=Path, default=Path("results") / "report",
+                   help="output folder (default results/report)")
     p.add_argument("--title")
     p.add_argument("--nontrivial", type=float, default=0.0,
                    help="multi-task envs: count tasks whose mean final value exceeds this (default 0: any success)")

@@ -27,7 +27,8 @@ def test_every_option_composes_and_validates(group, option):
     # debug and variant are appended to the defaults list (+debug=smoke), not chosen
     overrides = [f"{'+' if group in ('debug', 'variant') else ''}{group}={option}"]
     exact = ["env=grid16randomobs", "algo=fqi", "trainer=exact"]
-    if (group, option) in (("algo", "fqi"), ("trainer", "exact")) or option in EXACT_ONLY_WEIGHTINGS + ("onpolicy", "discor_oracle"):
+    if ((group, option) in (("algo", "fqi"), ("trainer", "exact"))
+            or option in EXACT_ONLY_WEIGHTINGS + ("onpolicy", "discor_oracle")):
         overrides = exact + overrides  # exact-mode parts need the other two and a tabular env
     elif option in SAMPLED_ONLY_WEIGHTINGS:
         overrides += ["env=grid16randomobs", "algo=dqn"]
@@ -76,7 +77,8 @@ BAD = [
     (["algo/weighting=per", "algo.weighting.beta0=2"], "algo.weighting.beta0 must be in [0, 1]"),
     (["env=pendulm"], "valid choices: ant, asterix, atari, breakout, cartpole"),
     (["env=atari", "algo=dqn", "env.game=pongg"], "env.game='pongg' is not an ALE game (did you mean 'pong'?)"),
-    (["experiment=atari", "debug=smoke"], "debug is appended to the defaults, write +debug=smoke (valid choices: smoke)"),
+    (["experiment=atari", "debug=smoke"],
+     "debug is appended to the defaults, write +debug=smoke (valid choices: smoke)"),
     (["env=mt10", "env.num_envs=3"], "env.num_envs=3: MT10 steps one env per task, so it must be 10"),
     (["algo/weighting=pre"], "unknown algo/weighting 'pre'"),
     (["+typo=1"], "unknown key 'typo'"),
@@ -99,8 +101,10 @@ BAD = [
     (["env=cliffwalk", "algo=discor_dqn", "algo.weighting.exact_base=replay"], "exact_base is exact mode only"),
     (["env=cliffwalk", "algo=fqi", "trainer=exact", "algo/weighting=discor", "algo.weighting.delta_init=one"],
      "valid choices: zero, true_error, reward_bound"),
-    (["env=cliffwalk", "algo=discor_dqn", "algo.weighting.delta_init=true_error"], "delta_init=true_error is exact mode only"),
-    (["env=cliffwalk", "algo=discor_dqn", "algo.weighting.delta_init=reward_bound"], "delta_init=reward_bound is exact mode only"),
+    (["env=cliffwalk", "algo=discor_dqn", "algo.weighting.delta_init=true_error"],
+     "delta_init=true_error is exact mode only"),
+    (["env=cliffwalk", "algo=discor_dqn", "algo.weighting.delta_init=reward_bound"],
+     "delta_init=reward_bound is exact mode only"),
     (["seed=-1"], "seed must be >= 0"),
     (["seeds=[-1,2]"], "every seed must be >= 0"),
     (["logger=wandb", "logger.wandb_mode=bogus"], "valid choices: offline, online, disabled"),

@@ -158,13 +158,13 @@ def test_real_agents_supply_error_models_one_layer_deeper():
     sac = SAC(OmegaConf.structured(SACConfig(hidden_sizes=[16, 16])),
               EnvSpec((3,), "continuous", 2, None, None, ["t"], False, 10), torch.device("cpu"))
     err = sac.make_error_model()
-    assert [l.weight.shape[1:] for l in err.net.layers] == [(16, 5), (16, 16), (16, 16), (1, 16)]
+    assert [layer.weight.shape[1:] for layer in err.net.layers] == [(16, 5), (16, 16), (16, 16), (1, 16)]
     assert err.net.n == 2 and err(torch.zeros(4, 3), torch.zeros(4, 2)).shape == (2, 4)
     dqn = DQN(OmegaConf.structured(DQNConfig(hidden_sizes=[16])),
               EnvSpec((4,), "discrete", 3, None, None, ["t"], False, 10), torch.device("cpu"))
     derr = dqn.make_error_model()
     linears = [m for m in derr.net.head if isinstance(m, nn.Linear)]
-    assert [tuple(l.weight.shape) for l in linears] == [(16, 4), (16, 16), (3, 16)]
+    assert [tuple(layer.weight.shape) for layer in linears] == [(16, 4), (16, 16), (3, 16)]
     assert derr(torch.zeros(5, 4), torch.tensor([0, 1, 2, 0, 1])).shape == (1, 5)
     cnn = DQN(OmegaConf.structured(DQNConfig()), EnvSpec((4, 84, 84), "discrete", 6, None, None, ["t"], False, 10),
               torch.device("cpu"))

@@ -35,9 +35,9 @@ def _batch(rng, spec, B=16):
         obs, next_obs = (torch.tensor(rng.integers(0, 256, shape), dtype=torch.uint8) for _ in range(2))
     else:
         obs, next_obs = (torch.tensor(rng.normal(size=shape), dtype=torch.float32) for _ in range(2))
-    return {"obs": obs, "action": torch.tensor(rng.integers(0, 3, B)), "reward": torch.tensor(rng.normal(size=B)).float(),
-            "next_obs": next_obs, "terminated": torch.tensor(rng.random(B) < 0.2).float(),
-            "discount": torch.full((B,), 0.99)}
+    return {"obs": obs, "action": torch.tensor(rng.integers(0, 3, B)),
+            "reward": torch.tensor(rng.normal(size=B)).float(), "next_obs": next_obs,
+            "terminated": torch.tensor(rng.random(B) < 0.2).float(), "discount": torch.full((B,), 0.99)}
 
 
 def _params(*modules):
@@ -66,7 +66,8 @@ def test_fused_dqn_updates_equal_the_single_seed_updates(net, optimizer, weighti
     for _ in range(steps):
         batches = [_batch(rng, spec, B) for _ in range(K)]
         for k in range(K):  # the unfused route, seed by seed
-            w = ref_discor[k].weights(None, batches[k], reference[k]) if weighting == "discor" else torch.full((B,), 1 / B)
+            w = (ref_discor[k].weights(None, batches[k], reference[k]) if weighting == "discor"
+                 else torch.full((B,), 1 / B))
             info = reference[k].update(batches[k], w)
             if weighting == "discor":
                 ref_discor[k].observe(None, batches[k], info, reference[k])
@@ -98,7 +99,8 @@ def test_a_fused_dqn_seed_state_is_a_single_runs():
     lone = _agents(1, spec, "rmsprop")[0]
     lone.load_state_dict(state)  # a single run reads a fused seed's checkpoint
     assert lone.updates == 3
-    np.testing.assert_allclose(_params(lone.q, lone.q_target).numpy(), _params(singles[1].q, singles[1].q_target).numpy())
+    np.testing.assert_allclose(_params(lone.q, lone.q_target).numpy(),
+                               _params(singles[1].q, singles[1].q_target).numpy())
     fused.load_seed_state_dict(0, state)  # and a fused run reads it into another seed's slot
     np.testing.assert_allclose(_params(singles[0].q).numpy(), _params(singles[1].q).numpy())
     avg = [fused.opt.seed_state_dict(k)["state"][0]["square_avg"] for k in (0, 1)]

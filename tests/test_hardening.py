@@ -13,7 +13,8 @@ REFUSED = {
     "env.reward_noise_std=inf": "env.reward_noise_std=inf is not a finite number",
     "seed=${oc.env:NOPE}": "seed=${oc.env:NOPE} does not resolve",
     "env.task=${oc.env:NOPE}": "env.task=${oc.env:NOPE} does not resolve",
-    "algo=dqn env.action_type=discrete": "env=pendulum declares action_type=discrete but its action space is continuous",
+    "algo=dqn env.action_type=discrete":
+        "env=pendulum declares action_type=discrete but its action space is continuous",
     # ran uniform and recorded per: the name must be the group's
     "algo.weighting.name=per": "algo.weighting.name=per but algo/weighting=uniform's settings are loaded",
     "algo.name=dqn": "algo.name=dqn but algo=sac's settings are loaded",

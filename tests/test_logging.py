@@ -34,7 +34,8 @@ def test_run_json_records_the_run(workdir):
     assert header == ("step,task,episodes,return_mean,return_std,success_rate,"
                       "mc_return_to_go_mean,mc_q_abs_error")
     train_header = (run_dir / "train.csv").read_text().splitlines()[0].split(",")
-    assert {"step", "critic_loss", "actor_loss", "alpha", "q_mean", "updates_per_s", "env_steps_per_s"} <= set(train_header)
+    assert {"step", "critic_loss", "actor_loss", "alpha", "q_mean", "updates_per_s",
+            "env_steps_per_s"} <= set(train_header)
 
 
 def test_wandb_offline_keeps_run_id_and_writes_no_secret(workdir):

@@ -103,8 +103,10 @@ def test_the_check_is_reproducible_and_leaves_trainings_random_stream_alone():
 
     cfg = _env_cfg("pendulum")
     agent = _sac()
-    probe = lambda o, a: (agent.critic_values(torch.as_tensor(o, dtype=torch.float32), torch.as_tensor(a)).numpy(),
-                          None)  # noqa: E731
+
+    def probe(o, a):
+        return agent.critic_values(torch.as_tensor(o, dtype=torch.float32), torch.as_tensor(a)).numpy(), None
+
     check = MonteCarloCheck(lambda h: make_mc_env(cfg, 0, h), 200, seed=0, episodes=1, probe=probe, gamma=0.99)
     torch.manual_seed(123)
     before = torch.get_rng_state()

@@ -52,10 +52,10 @@ def test_per_task_temperature_and_its_gradient_by_hand():
     alpha, log_alpha = agent._alpha(obs)
     np.testing.assert_allclose(alpha.numpy(), np.exp([0.0, 0.0, -1.0, -1.0]), rtol=1e-6)
     # alpha loss -mean_b log_alpha[task_b] (log_pi_b + target): d/dlog_alpha_t = -sum_{b in t}(log_pi_b + target)/B
-    from discor_platform.agents import sac_losses as L
+    from discor_platform.agents import sac_losses
 
     log_pi = torch.tensor([-1.0, -3.0, 0.5, 1.5])
-    L.alpha_loss(log_alpha, log_pi, agent.target_entropy).backward()
+    sac_losses.alpha_loss(log_alpha, log_pi, agent.target_entropy).backward()
     target = -2.0
     expected = [-((-1 + target) + (-3 + target)) / 4, 0.0, -((0.5 + target) + (1.5 + target)) / 4]
     np.testing.assert_allclose(agent.log_alpha.grad.numpy(), expected, rtol=1e-6)

@@ -48,7 +48,8 @@ def test_every_launcher_of_the_tree_comes_with_a_plain_install_or_names_its_extr
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     plain = {re.split(r"[<>=\[ ]", d)[0] for d in project["dependencies"]}
-    extras = {name: {re.split(r"[<>=\[ ]", d)[0] for d in deps} for name, deps in project["optional-dependencies"].items()}
+    extras = {name: {re.split(r"[<>=\[ ]", d)[0] for d in deps}
+              for name, deps in project["optional-dependencies"].items()}
     needs = {"joblib": "hydra-joblib-launcher", "discor_slurm": "hydra-submitit-launcher"}
     for yaml_file in (ROOT / "conf" / "hydra" / "launcher").glob("*.yaml"):
         text = yaml_file.read_text()

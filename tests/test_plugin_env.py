@@ -71,7 +71,8 @@ def test_an_env_plugin_that_cannot_be_built_is_refused_in_one_line(tmp_path):
                                                       "environment (module 'toy_env' registers none of that name) "
                                                       "(did you mean 'ToyReach-v0'?)"),
                       ("env.id=no_such_module:ToyReach-v0", "env.id='no_such_module:ToyReach-v0': module "
-                                                            "'no_such_module' cannot be imported (ModuleNotFoundError")):
+                                                            "'no_such_module' cannot be imported "
+                                                            "(ModuleNotFoundError")):
         proc = cli(TINY + args + [bad], tmp_path, env=env, check=False)
         lines = [line for line in proc.stderr.splitlines() if line.strip()]
         assert proc.returncode == 2 and len(lines) == 1 and said in lines[0], proc.stderr

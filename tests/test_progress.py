@@ -47,4 +47,5 @@ def test_a_sweep_with_the_bar_off_says_its_jobs_and_their_evaluations(workdir):
     assert "left" in jobs[1]
     evaluations = [line for line in said if "evaluation return" in line]
     assert len(evaluations) >= 4, out.stderr  # each run's first and last evaluation at least
-    assert any("step 0 of 300" in line for line in evaluations) and any("step 300 of 300" in line for line in evaluations)
+    assert (any("step 0 of 300" in line for line in evaluations)
+            and any("step 300 of 300" in line for line in evaluations))

@@ -16,7 +16,8 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
     assert record(root / "results" / "runs" / "exp", dest, root) == 1
     copied = sorted(p.relative_to(dest).as_posix() for p in dest.rglob("*") if p.is_file())
     base = run.relative_to(root / "results" / "runs" / "exp").as_posix()
-    assert copied == sorted(f"{base}/{n}" for n in ("run.json", "eval.csv.xz", ".hydra/config.yaml", ".hydra/hydra.yaml"))
+    assert copied == sorted(f"{base}/{n}"
+                            for n in ("run.json", "eval.csv.xz", ".hydra/config.yaml", ".hydra/hydra.yaml"))
     import lzma
 
     # make_run's integral floats (0.0, 1.0) are kept exactly, as integers
@@ -27,14 +28,15 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
     runs, skipped = collect([dest])  # the report reads the record as it reads runs
     assert len(runs) == 1 and not skipped and runs[0].eval["return_mean"].tolist() == [0.0, 1.0]
     hydra = (dest / base / ".hydra" / "hydra.yaml").read_text()
-    assert str(tmp_path) not in hydra and f"cwd: .\n" in hydra and f"output_dir: results/runs/exp/{base}" in hydra
+    assert str(tmp_path) not in hydra and "cwd: .\n" in hydra and f"output_dir: results/runs/exp/{base}" in hydra
     # --finished leaves out a run that has not finished (a sweep stopped part-way)
     import json
 
     info = json.loads((run / "run.json").read_text())
     for status, copied in (("running", 0), ("finished", 1)):
         (run / "run.json").write_text(json.dumps({**info, "status": status}))
-        assert record(root / "results" / "runs" / "exp", tmp_path / f"only_{status}", root, finished_only=True) == copied
+        assert record(root / "results" / "runs" / "exp", tmp_path / f"only_{status}", root,
+                      finished_only=True) == copied
 
 
 def test_a_compressed_report_writes_one_gzipped_table_per_env_byte_identical_twice(tmp_path):
@@ -175,7 +177,8 @@ def test_migrate_records_the_tau_rule_a_run_ran_with(tmp_path):
     for name in ("config.yaml", "overrides.yaml", "hydra.yaml"):  # as it was before the key existed
         path = old / ".hydra" / name
         text = path.read_text().replace("\n- algo.weighting.tau_rule=mean_exponent", "")
-        text = text.replace("\n    - algo.weighting.tau_rule=mean_exponent", "").replace("    tau_rule: mean_exponent\n", "")
+        text = (text.replace("\n    - algo.weighting.tau_rule=mean_exponent", "")
+                .replace("    tau_rule: mean_exponent\n", ""))
         path.write_text(text.replace("fqi-86bcead8", "fqi-8743094a"))
     assert "tau_rule" not in (old / ".hydra" / "config.yaml").read_text()
     args = yaml.safe_load((old / ".hydra" / "overrides.yaml").read_text()) + ["hydra.mode=RUN"]
@@ -187,7 +190,8 @@ def test_migrate_records_the_tau_rule_a_run_ran_with(tmp_path):
     config.write_text(config.read_text().replace("    tau_rule: moving_average\n", ""))
     assert migrate(record) == 2
     assert not old.exists() and (record / migrated / "run.json").is_file()
-    assert yaml.safe_load((record / migrated / ".hydra" / "config.yaml").read_text())["algo"]["weighting"]["tau_rule"] == "mean_exponent"
+    assert (yaml.safe_load((record / migrated / ".hydra" / "config.yaml").read_text())["algo"]["weighting"]["tau_rule"]
+            == "mean_exponent")
     args = yaml.safe_load((record / migrated / ".hydra" / "overrides.yaml").read_text())
     assert args[-1] == "algo.weighting.tau_rule=mean_exponent"
     out = cli(args + ["hydra.mode=RUN", f"hydra.run.dir={record / migrated}"], tmp_path).stdout

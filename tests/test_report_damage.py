@@ -83,8 +83,8 @@ def test_a_damaged_train_csv_keeps_the_runs_evaluations_and_says_so(tmp_path):
     assert by_seed[0].notes == [] and by_seed[0].train["critic_loss"].tolist() == [1.5, 1.2]
     assert by_seed[1].train is None and "ParserError" in by_seed[1].notes[0]
     assert by_seed[2].train is None and "train.csv line 3: critic_loss='@@@' is not a number" in by_seed[2].notes[0]
-    proc = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp_path), "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp_path), "--out",
+                           str(tmp_path / "out")], capture_output=True, text=True)
     assert proc.returncode == 0 and "Traceback" not in proc.stderr
     assert "3 runs (2 partly read), 0 skipped" in proc.stdout
     summary = pd.read_csv(tmp_path / "out" / "summary.csv")

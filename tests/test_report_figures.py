@@ -10,7 +10,8 @@ from conftest import make_run
 
 
 def test_short_labels_keep_what_differs_and_drop_the_shared_algo():
-    names = ["fqi [weighting=per]", "fqi [weighting=discor]", "fqi [weighting=discor, algo.weighting.exact_base=replay]"]
+    names = ["fqi [weighting=per]", "fqi [weighting=discor]",
+             "fqi [weighting=discor, algo.weighting.exact_base=replay]"]
     assert short_labels(names) == {"fqi [weighting=per]": "per", "fqi [weighting=discor]": "discor",
                                    "fqi [weighting=discor, algo.weighting.exact_base=replay]":
                                        "discor, exact_base=replay"}

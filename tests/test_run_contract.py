@@ -100,13 +100,15 @@ def test_the_mc_layout_rule_holds_only_where_the_monte_carlo_check_exists(tmp_pa
     from discor_platform.lifecycle import log_layout_keys
 
     (tmp_path / ".hydra").mkdir()
-    for env, refused in (({"suite": "classic", "name": "pendulum"}, True), ({"suite": "tabular", "name": "cliffwalk"}, False),
+    for env, refused in (({"suite": "classic", "name": "pendulum"}, True),
+                         ({"suite": "tabular", "name": "cliffwalk"}, False),
                          ({"suite": "metaworld_mt", "name": "mt10", "id": "Meta-World/MT10"}, False)):
         saved = {"trainer": {"source": "online", "mc_value_error": True}, "env": env}
         (tmp_path / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(saved))
         now = OmegaConf.create({"trainer": {"source": "online", "mc_value_error": False}, "env": env})
         if refused:
-            with pytest.raises(ConfigError, match="trainer.mc_value_error=true, which decides the columns of its eval.csv"):
+            with pytest.raises(ConfigError,
+                               match="trainer.mc_value_error=true, which decides the columns of its eval.csv"):
                 rundir.check_log_layout(tmp_path, now, log_layout_keys(now))
         else:
             rundir.check_log_layout(tmp_path, now, log_layout_keys(now))

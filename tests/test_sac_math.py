@@ -6,7 +6,7 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from discor_platform.agents import sac_losses as L
+from discor_platform.agents import sac_losses
 from discor_platform.agents.networks import EnsembleMLP
 from discor_platform.agents.sac import SAC
 from discor_platform.config.schema import SACConfig
@@ -18,18 +18,18 @@ def test_tanh_gaussian_log_prob_by_hand():
     # tanh(0.5) = 0.4621172, log(1 - 0.4621172^2) = log(0.7864477) = -0.2402290
     # => log pi = -1.0439385 + 0.2402290 = -0.8037095
     u = torch.tensor([[0.5]])
-    lp = L.tanh_gaussian_log_prob(u, torch.zeros(1, 1), torch.zeros(1, 1))
+    lp = sac_losses.tanh_gaussian_log_prob(u, torch.zeros(1, 1), torch.zeros(1, 1))
     assert lp.item() == pytest.approx(-0.8037095, abs=1e-6)
     # two dims sum: second dim u=-1, mean=-0.5, log_std=log(0.5):
     # z = -1, log N = -0.5 - log 0.5 - 0.9189385 = -0.7257914; tanh(-1) = -0.7615942,
     # log(1 - 0.5800257) = -0.8675617 => -0.7257914 + 0.8675617 = 0.1417703
     u = torch.tensor([[0.5, -1.0]])
-    lp = L.tanh_gaussian_log_prob(u, torch.tensor([[0.0, -0.5]]), torch.tensor([[0.0, math.log(0.5)]]))
+    lp = sac_losses.tanh_gaussian_log_prob(u, torch.tensor([[0.0, -0.5]]), torch.tensor([[0.0, math.log(0.5)]]))
     assert lp.item() == pytest.approx(-0.8037095 + 0.1417703, abs=1e-6)
 
 
 def test_tanh_correction_is_finite_for_saturated_actions():
-    lp = L.tanh_gaussian_log_prob(torch.tensor([[30.0]]), torch.tensor([[30.0]]), torch.zeros(1, 1))
+    lp = sac_losses.tanh_gaussian_log_prob(torch.tensor([[30.0]]), torch.tensor([[30.0]]), torch.zeros(1, 1))
     # log(1 - tanh(30)^2) = log(4 e^-60 / (1+e^-60)^2) ~ log 4 - 60 = -58.6137056
     assert lp.item() == pytest.approx(-0.9189385 + 58.6137056, abs=1e-4)
 
@@ -39,7 +39,7 @@ def test_soft_target_uses_min_of_twins_entropy_and_done_mask():
     d = torch.tensor([0.0, 1.0])
     next_q = torch.tensor([[3.0, 5.0], [4.0, 1.0]])  # critic 1, critic 2
     logp = torch.tensor([-1.0, 0.5])
-    y = L.soft_target(r, d, 0.9, next_q, logp, alpha=0.2)
+    y = sac_losses.soft_target(r, d, 0.9, next_q, logp, alpha=0.2)
     # b=0: 1 + 0.9 * (min(3,4) - 0.2 * -1) = 1 + 0.9 * 3.2 = 3.88 ; b=1 terminal: 2
     assert torch.allclose(y, torch.tensor([3.88, 2.0]))
 
@@ -49,18 +49,18 @@ def test_weighted_bellman_loss():
     y = torch.tensor([2.0, 2.0])
     # critic 1 errors (-1, 0), critic 2 errors (-2, 2); weights (0.25, 0.75):
     # 0.25*1 + 0 + 0.25*4 + 0.75*4 = 4.25
-    assert L.weighted_bellman_loss(q, y, torch.tensor([0.25, 0.75])).item() == pytest.approx(4.25)
+    assert sac_losses.weighted_bellman_loss(q, y, torch.tensor([0.25, 0.75])).item() == pytest.approx(4.25)
     # uniform 1/B equals the sum over critics of the MSE: (0.5 + 4) = 4.5
-    assert L.weighted_bellman_loss(q, y, torch.full((2,), 0.5)).item() == pytest.approx(4.5)
+    assert sac_losses.weighted_bellman_loss(q, y, torch.full((2,), 0.5)).item() == pytest.approx(4.5)
 
 
 def test_actor_and_alpha_losses():
     q_pi = torch.tensor([[1.0, 3.0], [2.0, 0.0]])
     logp = torch.tensor([-1.0, 2.0])
     # mean(0.5*-1 - 1, 0.5*2 - 0) = mean(-1.5, 1.0) = -0.25
-    assert L.actor_loss(q_pi, logp, 0.5).item() == pytest.approx(-0.25)
+    assert sac_losses.actor_loss(q_pi, logp, 0.5).item() == pytest.approx(-0.25)
     log_alpha = torch.tensor(math.log(0.5), requires_grad=True)
-    loss = L.alpha_loss(log_alpha, logp, target_entropy=-1.0)
+    loss = sac_losses.alpha_loss(log_alpha, logp, target_entropy=-1.0)
     # -(log 0.5) * mean(-1 - 1, 2 - 1) = 0.6931472 * -0.5 = -0.3465736
     assert loss.item() == pytest.approx(-0.3465736, abs=1e-6)
     loss.backward()
@@ -70,7 +70,7 @@ def test_actor_and_alpha_losses():
 
 def test_polyak_step():
     target, source = [torch.tensor([1.0, 2.0])], [torch.tensor([3.0, -2.0])]
-    L.polyak_(target, source, 0.25)
+    sac_losses.polyak_(target, source, 0.25)
     assert torch.allclose(target[0], torch.tensor([1.5, 1.0]))  # 0.75*1+0.25*3, 0.75*2-0.5
 
 
@@ -104,12 +104,14 @@ def test_sac_update_target_and_td_by_independent_numpy_forward():
     batch = {"obs": rng.normal(size=(B, 3)), "action": rng.uniform(-1, 1, (B, 2)), "reward": rng.normal(size=B),
              "next_obs": rng.normal(size=(B, 3)), "terminated": np.array([0, 0, 1, 0]), "discount": np.full(B, 0.99)}
     tb = {k: torch.as_tensor(v, dtype=torch.float32) for k, v in batch.items()}
-    actor = [(l.weight.detach().numpy().astype(np.float64), l.bias.detach().numpy().astype(np.float64))
-             for l in agent.actor.net if isinstance(l, torch.nn.Linear)]
-    crit = [[(l.weight[i].detach().numpy().astype(np.float64), l.bias[i, 0].detach().numpy().astype(np.float64))
-             for l in agent.critic_target.net.layers] for i in range(2)]
-    q_online = [[(l.weight[i].detach().numpy().astype(np.float64), l.bias[i, 0].detach().numpy().astype(np.float64))
-                 for l in agent.critic.net.layers] for i in range(2)]
+    actor = [(layer.weight.detach().numpy().astype(np.float64), layer.bias.detach().numpy().astype(np.float64))
+             for layer in agent.actor.net if isinstance(layer, torch.nn.Linear)]
+    crit = [[(layer.weight[i].detach().numpy().astype(np.float64),
+              layer.bias[i, 0].detach().numpy().astype(np.float64))
+             for layer in agent.critic_target.net.layers] for i in range(2)]
+    q_online = [[(layer.weight[i].detach().numpy().astype(np.float64),
+                  layer.bias[i, 0].detach().numpy().astype(np.float64))
+                 for layer in agent.critic.net.layers] for i in range(2)]
     info = agent.update(tb, torch.full((B,), 1.0 / B))
 
     # std = e^-30: the policy sample is tanh(mean) to float precision, and

@@ -15,7 +15,8 @@ import pytest
 
 from conftest import TINY, cli, run_dirs
 
-CONF = os.environ.get("SLURM_CONF") or os.path.join(os.environ.get("TMPDIR", "/tmp"), "local-slurm", "etc", "slurm.conf")
+CONF = (os.environ.get("SLURM_CONF")
+        or os.path.join(os.environ.get("TMPDIR", "/tmp"), "local-slurm", "etc", "slurm.conf"))
 
 
 def _cluster_up() -> bool:
@@ -80,9 +81,11 @@ def test_interrupted_job_is_requeued_and_resumes_exactly(workdir, uninterrupted_
     # Pre-emption also checks that the wandb run (offline) continues under its id.
     logger = ["logger=wandb"] if how == "preemption" and importlib.util.find_spec("wandb") else []
     launcher = subprocess.Popen([sys.executable, "-m", "discor_platform", "-m", *SLURM, *args, *logger], cwd=workdir,
-                                env=dict(os.environ, **ENV), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                                env=dict(os.environ, **ENV), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True)
     t0 = time.time()
-    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
+    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")),
+                        recursive=True):
         assert time.time() - t0 < 120 and launcher.poll() is None, "the job never checkpointed"
         time.sleep(0.3)
     (run_dir,) = run_dirs(workdir)
@@ -121,7 +124,8 @@ def test_runs_share_an_array_task_and_a_requeued_pack_resumes_and_runs_the_rest(
                                  *LONG, "seed=4,5"], cwd=workdir, env=dict(os.environ, **ENV),
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     t0 = time.time()
-    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")), recursive=True):
+    while not glob.glob(str(Path(workdir, "results", "runs", "**", "checkpoints", "step_*", "COMPLETE")),
+                        recursive=True):
         assert time.time() - t0 < 120 and launcher.poll() is None, "the job never checkpointed"
         time.sleep(0.3)
     (first,) = run_dirs(workdir)  # the pack's first run is running, its second not started

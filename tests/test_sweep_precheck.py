@@ -63,8 +63,10 @@ def test_a_presets_own_sweep_is_checked_job_by_job():
     # quickstart (Pendulum) sweeps its hydra.sweeper.params; the second algorithm cannot act there
     with pytest.raises(ConfigError, match="algo=dqn needs a discrete action space but env=pendulum is continuous"):
         precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'"], config_dir())
-    precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "hydra.mode=RUN"], config_dir())  # one run
-    precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "algo=sac"], config_dir())  # the command wins
+    precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "hydra.mode=RUN"],
+             config_dir())  # one run
+    precheck(["experiment=quickstart", "hydra.sweeper.params.algo='sac,dqn'", "algo=sac"],
+             config_dir())  # the command wins
 
 
 def test_a_sweep_over_presets_reads_no_presets_sweep_as_hydra_does():

@@ -17,8 +17,8 @@ STEPS = 6
 
 
 def _trainer(tmp_path, overrides, seeds: int):
-    return build_loop(compose_run(["experiment=smoke", "threads=1", "trainer.progress_bar=false", "replay_device=device",
-                                   "trainer.updates_per_step=1", *overrides]), tmp_path, seeds)
+    return build_loop(compose_run(["experiment=smoke", "threads=1", "trainer.progress_bar=false",
+                                   "replay_device=device", "trainer.updates_per_step=1", *overrides]), tmp_path, seeds)
 
 
 CASES = {"sac": (["algo=sac", "env=pendulum"], 0, None),

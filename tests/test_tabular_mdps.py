@@ -78,9 +78,9 @@ def test_grid_shortest_path_is_16_moves():
     ("sparsegraph", [0.09763, 0.43038, 0.20553, 0.08977], 14.665598),
 ])
 def test_observation_checksums(name, first4, total):
-    O = build_mdp(name).features
-    np.testing.assert_allclose(O[0, :4], first4, atol=5e-6)
-    assert float(O.astype(np.float64).sum()) == pytest.approx(total, abs=1e-4)
+    features = build_mdp(name).features
+    np.testing.assert_allclose(features[0, :4], first4, atol=5e-6)
+    assert float(features.astype(np.float64).sum()) == pytest.approx(total, abs=1e-4)
 
 
 def test_smooth_and_onehot_observations():

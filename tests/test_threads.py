@@ -163,7 +163,10 @@ def test_allocated_threads_and_deterministic_convolutional_runs_are_not_governed
     from discor_platform.agents.networks import PerActionNet
 
     hydra_cfg = OmegaConf.create({"launcher": {}})
-    cfg = lambda **kw: OmegaConf.create({"threads": 0, "deterministic": True, **kw})
+
+    def cfg(**kw):
+        return OmegaConf.create({"threads": 0, "deterministic": True, **kw})
+
     mlp = types.SimpleNamespace(q=torch.nn.Linear(2, 2))
     cnn = types.SimpleNamespace(q=PerActionNet((4, 84, 84), 6, [512]))
     assert isinstance(threads.governor_for(cfg(), hydra_cfg, 2, mlp), threads.Governor)

@@ -11,8 +11,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from discor_platform.agents import fused as F
-from discor_platform.agents import sac_losses as L
+from discor_platform.agents import fused, sac_losses
 from discor_platform.agents.flat import FlatOptimizer, flatten_, matched_tensors
 from discor_platform.agents.networks import StateActionEnsemble, mlp
 from discor_platform.agents.precision import compute
@@ -36,10 +35,10 @@ class TanhGaussianActor(nn.Module):
     def sample(self, obs: torch.Tensor):
         mean, log_std = self(obs)
         u = self.draw(mean, log_std)
-        return torch.tanh(u), L.tanh_gaussian_log_prob(u, mean, log_std)
+        return torch.tanh(u), sac_losses.tanh_gaussian_log_prob(u, mean, log_std)
 
 
-class SAC(F.Fusable):
+class SAC(fused.Fusable):
     n_critics = 2
     # DisCor's next actions are policy samples: its own (independent) or the target's (shared).
     resample_error_actions = True
@@ -53,7 +52,8 @@ class SAC(F.Fusable):
         self.obs_dim, self.act_dim, self.obs_shape = obs_dim, act_dim, tuple(spec.obs_shape)
         self.cfg, self.device = cfg, device
         self.compute = functools.partial(compute, device, precision)  # the hidden layers' arithmetic
-        self.gamma, self.target_update_rate, self.q_lr = float(cfg.gamma), float(cfg.target_update_rate), float(cfg.critic_lr)
+        self.gamma, self.target_update_rate, self.q_lr = (float(cfg.gamma), float(cfg.target_update_rate),
+                                                          float(cfg.critic_lr))
         hidden = list(cfg.hidden_sizes)
         self.actor = TanhGaussianActor(obs_dim, act_dim, hidden, cfg.log_std_min, cfg.log_std_max).to(device)
         self.critic = StateActionEnsemble(self.n_critics, obs_dim, act_dim, hidden).to(device)
@@ -78,14 +78,15 @@ class SAC(F.Fusable):
     def stack(self, name: str, modules):
         if name == "actor":
             actor = copy.copy(modules[0])  # the log-std bounds; its net stacked
-            actor._modules = {"net": F.stack_members([a.net for a in modules])}
+            actor._modules = {"net": fused.stack_members([a.net for a in modules])}
             return actor
         return _fused_critic(modules)
 
     def fused_optimizer(self, name: str, stacked, n_seeds: int):
         if name == "alpha_opt":
             return _temperature_optimizer(stacked, self.cfg) if self.cfg.learn_alpha else None
-        return F.FusedFlatOptimizer(stacked, n_seeds, lr=self.cfg.actor_lr if name == "actor_opt" else self.cfg.critic_lr)
+        return fused.FusedFlatOptimizer(stacked, n_seeds,
+                                        lr=self.cfg.actor_lr if name == "actor_opt" else self.cfg.critic_lr)
 
     def after_fuse(self) -> None:
         self._bind_forwards(self.compiled)  # this agent's networks, not the first seed's
@@ -140,7 +141,7 @@ class SAC(F.Fusable):
         return next_action
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
-        L.polyak_(*matched_tensors(target, online), self.target_update_rate)
+        sac_losses.polyak_(*matched_tensors(target, online), self.target_update_rate)
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, deterministic: bool, step: int = 0) -> np.ndarray:
@@ -172,15 +173,15 @@ class SAC(F.Fusable):
         with self.compute():
             with torch.no_grad():
                 next_q = self.q_values(self.critic_target, next_obs, next_action)
-                target = L.soft_target(reward, terminated, discount, next_q, next_log_prob, alpha)
+                target = sac_losses.soft_target(reward, terminated, discount, next_q, next_log_prob, alpha)
             q = self.q_values(self.critic, obs, action)
-        return L.weighted_bellman_loss(q, target, weights), q, target  # a loss per seed with seeds
+        return sac_losses.weighted_bellman_loss(q, target, weights), q, target  # a loss per seed with seeds
 
     def _actor_forward_eager(self, obs, pi_action, log_prob, alpha):
         # A new autocast region: the critics' weights have just changed.
         with self.compute():
             q_pi = self.q_values(self.critic, obs, pi_action)
-        return L.actor_loss(q_pi, log_prob, alpha)
+        return sac_losses.actor_loss(q_pi, log_prob, alpha)
 
     def _bind_forwards(self, compile_: bool) -> None:
         """The forward passes of an update, eager or through torch.compile (fused elementwise
@@ -221,13 +222,13 @@ class SAC(F.Fusable):
 
         info = {}
         if self.alpha_opt is not None:
-            alpha_loss = L.alpha_loss(log_alpha, log_prob, self.target_entropy)
+            alpha_loss = sac_losses.alpha_loss(log_alpha, log_prob, self.target_entropy)
             self.alpha_opt.zero_grad(set_to_none=True)
             alpha_loss.sum().backward()
             self.alpha_opt.step()
             info["alpha_loss"] = alpha_loss.detach()
 
-        L.polyak_(*matched_tensors(self.critic_target, self.critic), self.target_update_rate)
+        sac_losses.polyak_(*matched_tensors(self.critic_target, self.critic), self.target_update_rate)
         td = (q - target.unsqueeze(-2)).detach()
         mean = self._per_seed_mean
         info.update(
@@ -271,14 +272,14 @@ class SAC(F.Fusable):
 def _temperature_optimizer(log_alpha: torch.Tensor, cfg) -> torch.optim.Adam:
     """Adam on the temperature(s). The fused kernel keeps its step count on the device;
     the per-tensor one reads it back to the host every step (a GPU sync per update)."""
-    fused = log_alpha.device.type in ("cpu", "cuda")
-    return torch.optim.Adam([log_alpha], lr=cfg.alpha_lr, fused=fused or None)
+    fused_kernel = log_alpha.device.type in ("cpu", "cuda")
+    return torch.optim.Adam([log_alpha], lr=cfg.alpha_lr, fused=fused_kernel or None)
 
 
 def _fused_critic(critics) -> StateActionEnsemble:
     """K single-seed critic ensembles (or error models) as one of K x n members."""
     first = critics[0]
-    fused = copy.copy(first)
-    fused.n_seeds = len(critics)
-    fused._modules = {"net": F.stack_members([c.net for c in critics])}
-    return fused
+    stacked = copy.copy(first)
+    stacked.n_seeds = len(critics)
+    stacked._modules = {"net": fused.stack_members([c.net for c in critics])}
+    return stacked

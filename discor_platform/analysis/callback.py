@@ -52,6 +52,7 @@ class ReportOnMultirunEnd(Callback):
             return
         from discor_platform.report import report
 
-        paths = sorted({Path(p) for p in (self.sweep_dir / "runs.txt").read_text().split() if Path(p, "run.json").is_file()})
+        listed = (self.sweep_dir / "runs.txt").read_text().split()
+        paths = sorted({Path(p) for p in listed if Path(p, "run.json").is_file()})
         if paths:
             report(paths, self.sweep_dir / "report", title=f"sweep {self.sweep_dir.name}")

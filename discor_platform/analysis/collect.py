@@ -60,7 +60,8 @@ def find_run_dirs(paths: Iterable[Path]) -> List[Path]:
         if (p / "run.json").is_file():
             found.add(p.resolve())
         elif (p / "runs.txt").is_file():  # a sweep folder: the runs its jobs recorded
-            found.update(Path(r).resolve() for r in (p / "runs.txt").read_text().split() if Path(r, "run.json").is_file())
+            listed = (p / "runs.txt").read_text().split()
+            found.update(Path(r).resolve() for r in listed if Path(r, "run.json").is_file())
         elif p.is_dir():
             found.update(r.parent.resolve() for r in p.rglob("run.json"))
     return sorted(found)
@@ -242,7 +243,8 @@ def tidy_eval(runs: List[Run]) -> pd.DataFrame:
         for k, v in r.label.items():
             ev[k] = v
         ev["seed"] = int(r.label["seed"])
-        ev["config_id"], ev["config"], ev["status"], ev["run_dir"] = r.config_id, names[r.config_id], r.status, str(r.path)
+        ev["config_id"], ev["config"] = r.config_id, names[r.config_id]
+        ev["status"], ev["run_dir"] = r.status, str(r.path)
         frames.append(ev)
     cols = ["experiment", "suite", "env", "config", "algo", "weighting", "seed", "task", "step", "episodes",
             "return_mean", "return_std", "success_rate", *extra, "status", "config_id", "run_dir"]
@@ -256,6 +258,7 @@ def tidy_train(runs: List[Run]) -> pd.DataFrame:
         if r.train is None:
             continue
         tr = r.train.copy()
-        tr["env"], tr["config"], tr["seed"], tr["config_id"] = r.label["env"], names[r.config_id], int(r.label["seed"]), r.config_id
+        tr["env"], tr["config"] = r.label["env"], names[r.config_id]
+        tr["seed"], tr["config_id"] = int(r.label["seed"]), r.config_id
         frames.append(tr)
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()

@@ -66,13 +66,15 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         rows.append(
             f'<tr class="run" data-filterable data-suite="{_e(r["suite"])}" data-env="{_e(r["env"])}" '
             f'data-algo="{_e(r["algo"])}"><td>{_e(r["experiment"])}</td><td>{_e(r["env"])}</td>'
-            f'<td>{_e(r["config_name"])}</td><td>{_e(r["seed"])}</td><td class="{_e(r["status"])}">{_e(r["status"])}</td>'
+            f'<td>{_e(r["config_name"])}</td><td>{_e(r["seed"])}</td>'
+            f'<td class="{_e(r["status"])}">{_e(r["status"])}</td>'
             f'<td>{_e(r["last_step"])}</td><td>{_e(r["final"])}</td><td>{_e(diff)}</td>'
             f'<td><a href="{_e(rel)}">{_e(rel)}</a></td><td><details><summary>config</summary><pre>{_e(cfg)}</pre>'
             f"</details></td></tr>")
     figs = "".join(
         f'<figure data-filterable data-env="{_e(f.get("env", "*"))}" data-suite="{_e(f.get("suite", "*"))}">'
-        f'<img src="figures/{_e(f["file"])}" alt="{_e(f["caption"])}"><figcaption>{_e(f["caption"])}</figcaption></figure>'
+        f'<img src="figures/{_e(f["file"])}" alt="{_e(f["caption"])}">'
+        f'<figcaption>{_e(f["caption"])}</figcaption></figure>'
         for f in figures)
     skipped_html = "".join(f"<li>{_e(s['path'])}: {_e(s['reason'])}</li>" for s in skipped) or "<li>none</li>"
     diverged_html = ("<h2>Diverged</h2><ul id=\"diverged\">" + "".join(

@@ -134,7 +134,8 @@ def aggregate_intervals(point, interval, n_runs: int, n_tasks: int, out: Path, c
     fig, axes = plot_utils.plot_interval_estimates(point, interval, metric_names=["IQM", "Mean"], algorithms=names,
                                                    colors=colors, xlabel="normalised score", subfigure_width=3.4,
                                                    row_height=0.6)
-    fig.suptitle(f"aggregate over {n_tasks} task(s), {n_runs} seeds each (stratified bootstrap 95% CI)", fontsize=9, y=1.2)
+    fig.suptitle(f"aggregate over {n_tasks} task(s), {n_runs} seeds each (stratified bootstrap 95% CI)",
+                 fontsize=9, y=1.2)
     return _save(fig, out, "aggregate_iqm_mean")[0]
 
 
@@ -163,7 +164,8 @@ def performance_profiles(matrices, out: Path, colors=None) -> str:
     # A dash per method: two methods with the same profile would otherwise hide one another.
     dashes = {name: ("-", "--", ":", "-.")[i % 4] for i, name in enumerate(profiles)}
     plot_utils.plot_performance_profiles(profiles, taus, performance_profile_cis=cis, ax=ax, colors=colors,
-                                         xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score > $\tau$",
+                                         xlabel=r"normalised score $\tau$",
+                                         ylabel=r"fraction of runs with score > $\tau$",
                                          linestyles=dashes, labelsize="medium", ticklabelsize="small")
     legend(ax)
     return _save(fig, out, "performance_profiles")[0]

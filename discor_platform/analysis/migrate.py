@@ -18,7 +18,7 @@ from omegaconf import OmegaConf
 from discor_platform.analysis.collect import find_run_dirs
 from discor_platform.config.schema import ALGO_SCHEMAS
 from discor_platform.config.weighting_schema import WEIGHTING_SCHEMAS
-from discor_platform.rundir import ADDED_LATER, REMOVED_LATER, identity, ran_as, run_dir_name
+from discor_platform.rundir import REMOVED_LATER, identity, ran_as, run_dir_name
 from discor_platform.storage import replace_atomically
 
 # ADDED_LATER keys whose default changed since runs were made without them

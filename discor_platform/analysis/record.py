@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 from typing import List, Optional
 
+import numpy as np
 import pandas as pd
 
 from discor_platform.analysis.collect import find_run_dirs
@@ -41,7 +42,7 @@ def compact_csv(text: str) -> bytes:
         df = pd.read_csv(io.StringIO(text))
     except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
         return lzma.compress(text.encode())
-    for col in df.columns[df.dtypes == float]:
+    for col in df.columns[df.dtypes == np.dtype("float64")]:
         values = df[col].dropna()
         if len(values) and (values % 1 == 0).all() and values.abs().max() < 2 ** 53:
             df[col] = df[col].astype("Int64")

@@ -98,7 +98,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             a.out.mkdir(parents=True, exist_ok=True)
             solve.to_csv(a.out / f"solve_{i}.csv", index=False)
             figure(solve, a.by, a.out, f"solve_{i}")
-            lines += [f"### {criterion}", "", f"| {a.by} | weighting | solved / n | median iterations [95% CI] | per seed |",
+            lines += [f"### {criterion}", "",
+                      f"| {a.by} | weighting | solved / n | median iterations [95% CI] | per seed |",
                       "|---|---|---|---|---|"]
             lines += [f"| {r[a.by]} | {r['weighting']} | {r['solved']}/{r['n_seeds']} | {r['median_iterations']:.0f} "
                       f"[{r['ci_low']:.0f}, {r['ci_high']:.0f}] | {r['per_seed']} |" for _, r in solve.iterrows()]

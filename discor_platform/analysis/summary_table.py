@@ -47,7 +47,7 @@ def _command(run) -> str:
         overrides = yaml.safe_load((run.path / ".hydra" / "overrides.yaml").read_text()) or []
     except (OSError, yaml.YAMLError):
         return "(no .hydra/overrides.yaml)"
-    kept = [str(o) for o in overrides if not str(o).split("=", 1)[0].lstrip("+~") in ("seed", "seeds")]
+    kept = [str(o) for o in overrides if str(o).split("=", 1)[0].lstrip("+~") not in ("seed", "seeds")]
     return "python -m discor_platform " + " ".join(kept)
 
 
@@ -59,9 +59,9 @@ def setup(runs) -> Dict[tuple, dict]:
     names, out = config_names(runs), {}
     for r in sorted(runs, key=lambda r: int(r.label["seed"])):
         key = (r.label["env"], names[r.config_id])
+        unit = x_unit(r.label["suite"], str(r.config.get("trainer.source", "online")))
         row = out.setdefault(key, {"command": _command(r), "seeds": [],
-                                   "budget": f"{int(r.config.get('trainer.total_steps', 0)):,} "
-                                             f"{x_unit(r.label['suite'], str(r.config.get('trainer.source', 'online')))}",
+                                   "budget": f"{int(r.config.get('trainer.total_steps', 0)):,} {unit}",
                                    "network": str(r.config.get("algo.hidden_sizes", "—"))})
         row["seeds"].append(int(r.label["seed"]))
     return out
@@ -71,7 +71,7 @@ def to_html(summ: pd.DataFrame, metric: str, how: Dict[tuple, dict]) -> str:
     if summ is None or summ.empty:
         return "<p>No finished evaluations yet.</p>"
     rows = []
-    for r in summ.itertuples():
+    for r in summ.sort_values(["env", "config"], kind="stable").itertuples():  # as a reader looks them up
         partial = f" ({r.partial_runs} partial)" if r.partial_runs else ""
         interval = f"[{r.ci_low:.3g}, {r.ci_high:.3g}]" if r.n_seeds > 1 else "(n = 1, no interval)"
         h = how.get((r.env, r.config), {})

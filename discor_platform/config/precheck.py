@@ -225,7 +225,8 @@ def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
         if key in HYDRA_GROUPS:
             _require_options(key, value.split(","), group_options(key), null_ok=False)
         if key == "hydra/launcher":
-            if _is_slurm(value, config_dir) and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
+            if (_is_slurm(value, config_dir)
+                    and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None):
                 raise ConfigError(f"hydra/launcher={value} needs the slurm extra, which is not installed: "
                                   'pip install -e ".[slurm]"')
         elif key in ("hydra.run.dir", "hydra.sweep.dir") and value:

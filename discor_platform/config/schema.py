@@ -4,11 +4,11 @@
 Each yaml names its schema in its defaults list (e.g. ``- sac_schema``); the schemas are
 registered in Hydra's ConfigStore by :func:`register`. Every knob is documented here once.
 
-The paper's symbols: gamma is ``algo.gamma``; DisCor's temperature tau is ``algo.weighting.tau_init``
-(with ``tau_rate``, ``fixed_tau``) and nothing else is called tau (SAC's Polyak rate is
-``target_update_rate``); the entropy weight alpha is SAC's ``init_alpha`` / ``learn_alpha`` and, fixed, DQN's and tabular
-FQI's ``alpha`` (formerly ``soft_temperature``); PER's priority exponent alpha (Schaul et al.) is
-``algo.weighting.alpha``, inside PER's own node.
+The paper's symbols: gamma is ``algo.gamma``; DisCor's temperature tau is
+``algo.weighting.tau_init`` (with ``tau_rate``, ``fixed_tau``) and nothing else is called tau (SAC's
+Polyak rate is ``target_update_rate``); the entropy weight alpha is SAC's ``init_alpha`` /
+``learn_alpha`` and, fixed, DQN's and tabular FQI's ``alpha`` (formerly ``soft_temperature``); PER's
+priority exponent alpha (Schaul et al.) is ``algo.weighting.alpha``, inside PER's own node.
 """
 from __future__ import annotations
 

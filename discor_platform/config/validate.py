@@ -91,7 +91,8 @@ def check_ranges(cfg: DictConfig) -> None:
              f"algo.hidden_sizes must be a non-empty list of positive widths, got {list(a.hidden_sizes)}")
     _require(0.0 <= a.gamma < 1.0, f"algo.gamma must be in [0, 1), got {a.gamma}")
     if "target_update_rate" in a:
-        _require(0.0 < a.target_update_rate <= 1.0, f"algo.target_update_rate must be in (0, 1], got {a.target_update_rate}")
+        _require(0.0 < a.target_update_rate <= 1.0,
+                 f"algo.target_update_rate must be in (0, 1], got {a.target_update_rate}")
     for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
         if key in a:
             _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")

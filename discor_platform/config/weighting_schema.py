@@ -136,9 +136,9 @@ class DisCorConfig(WeightingConfig):
             require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
                                             "trainer=exact): it needs the MDP's model; online DisCor learns its "
                                             "error model")
-            require(w.tau_rule == "moving_average", "algo.weighting.tau_rule=mean_exponent is tabular only (exact mode, "
-                                                    "or the sampled discor_oracle); online DisCor's tau is the paper's "
-                                                    "moving average (valid choices here: moving_average)")
+            require(w.tau_rule == "moving_average", "algo.weighting.tau_rule=mean_exponent is tabular only (exact "
+                                                    "mode, or the sampled discor_oracle); online DisCor's tau is the "
+                                                    "paper's moving average (valid choices here: moving_average)")
 
 
 @dataclass

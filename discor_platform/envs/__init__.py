@@ -73,7 +73,8 @@ def time_limit(cfg, spec: EnvSpec) -> int:
     """The step limit of an evaluation episode: the env's own, else the one configured (an
     ALE game has no gymnasium spec to carry it), else its suite's (Atari: 27000 agent steps,
     the ALE's frame limit); 0 when it has none."""
-    return spec.max_episode_steps or int(cfg.get("max_episode_steps") or 0) or int(getattr(_suite(cfg), "TIME_LIMIT", 0))
+    return (spec.max_episode_steps or int(cfg.get("max_episode_steps") or 0)
+            or int(getattr(_suite(cfg), "TIME_LIMIT", 0)))
 
 
 def make_mc_env(cfg, seed: int, horizon: int) -> gym.Env:

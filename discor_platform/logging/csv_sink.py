@@ -83,7 +83,8 @@ class CSVSink:
             if number == len(lines) and torn:
                 bad = "a torn last line (no newline)"
             if bad:
-                print(f"discor_platform: warning: {self.path} line {number}: dropped on resume ({bad})", file=sys.stderr)
+                print(f"discor_platform: warning: {self.path} line {number}: dropped on resume ({bad})",
+                      file=sys.stderr)
             elif int(row["step"]) <= step:
                 kept.append(row)
         self._rewrite(kept)

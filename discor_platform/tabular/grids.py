@@ -80,11 +80,11 @@ def smooth_obs(P: np.ndarray, dim: int = 16, sweeps: int = 10) -> np.ndarray:
     the uniform policy's mean transition matrix. The row order matters: rows updated earlier
     in a sweep are already new, as in the original (a Jacobi step would differ)."""
     Tbar = P.sum(1) / P.shape[1]
-    O = np.random.RandomState(0).randn(P.shape[0], dim).astype(np.float32)
+    features = np.random.RandomState(0).randn(P.shape[0], dim).astype(np.float32)
     for _ in range(sweeps):
         for s in range(P.shape[0]):  # construction only, once per process
-            O[s] = Tbar[s] @ O
-    return O
+            features[s] = Tbar[s] @ features
+    return features
 
 
 GRIDS = {  # name: (observation, dense reward)

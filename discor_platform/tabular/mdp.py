@@ -54,7 +54,10 @@ class TabularMDP:
 
 def from_dense(name, P: np.ndarray, R, features, rho0, horizon, P_rollout: Optional[np.ndarray] = None) -> TabularMDP:
     S, A, _ = P.shape
-    to_csr = lambda m: sp.csr_matrix(m.reshape(S * A, S))
+
+    def to_csr(m):
+        return sp.csr_matrix(m.reshape(S * A, S))
+
     return TabularMDP(name, to_csr(P), np.asarray(R, np.float64), np.asarray(features, np.float32),
                       np.asarray(rho0, np.float64), int(horizon), None if P_rollout is None else to_csr(P_rollout))
 

@@ -169,7 +169,8 @@ class ExactDisCor(ExactWeighting):
     def _weights_of(self, error: np.ndarray, base: np.ndarray, pi: np.ndarray):
         """(weights [S, A] summing to 1, gamma P^pi error, tau) for an error table."""
         next_error = self.agent.gamma * p_pi(self.mdp, pi, error)  # the error the target inherits
-        tau = self.tau if self.cfg.fixed_tau or self.moving_tau else temperature.mean_exponent((base * next_error).sum())
+        tau = (self.tau if self.cfg.fixed_tau or self.moving_tau
+               else temperature.mean_exponent((base * next_error).sum()))
         exponent = -next_error / tau
         w = base * np.exp(exponent - exponent.max())  # stable: max subtracted
         return w / w.sum(), next_error, tau
