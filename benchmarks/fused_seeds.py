@@ -61,7 +61,11 @@ def grouped_rate(algo: str, steps: int, seeds: int, groups: int, precision: str,
 
 def _args(algo, steps, precision, env, device, replay_device) -> list:
     total = WARMUP + steps
-    return [f"env={env}", f"algo={algo}", "algo.hidden_sizes=[256,256]", "algo.batch_size=256",
+    # DQN: algo=dqn's own optimiser and one update per step, as measured (env=cartpole's zoo
+    # settings, conf/protocol/env_algo, would give Adam and one update per 2 steps)
+    own = ["algo.optimizer=rmsprop", "algo.lr=2.5e-4", "algo.target_update_period=2000",
+           "trainer.updates_per_step=1"] if "dqn" in algo else []
+    return [f"env={env}", f"algo={algo}", "algo.hidden_sizes=[256,256]", "algo.batch_size=256", *own,
             f"precision={precision}", f"device={device}", f"replay_device={replay_device}",
             f"trainer.total_steps={total}", f"trainer.warmup_steps={WARMUP}",
             f"trainer.log_every={steps // 4}", f"trainer.eval_every={10 * total}", "trainer.eval_episodes=1",

@@ -28,15 +28,17 @@ from discor_platform.envs import EnvSpec
 from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.weighting import make_weighting
 
+# Every DQN suite is composed with env=cartpole: its zoo settings (conf/protocol/env_algo) would
+# replace algo=dqn's own network, batch and optimiser, which these figures measure.
+DQN_OWN = ["algo.hidden_sizes=[512]", "algo.batch_size=32", "algo.optimizer=rmsprop", "algo.lr=2.5e-4"]
 SUITES = {
     "sac_halfcheetah": (["sac", "per_sac", "discor_sac"],
                         EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000), []),
-    # algo=dqn's own network, batch and optimiser (env=cartpole's zoo protocol would change them), as measured
     "dqn_cartpole_mlp": (["dqn", "per_dqn", "discor_dqn"], EnvSpec((4,), "discrete", 2, None, None, ["t"], False, 500),
-                         ["algo.hidden_sizes=[512]", "algo.batch_size=32", "algo.optimizer=rmsprop", "algo.lr=2.5e-4"]),
+                         DQN_OWN),
     "dqn_atari_cnn": (["dqn", "per_dqn", "discor_dqn"],
                       EnvSpec((4, 84, 84), "discrete", 6, None, None, ["t"], False, 27000),
-                      ["algo.replay_size=5000"]),
+                      DQN_OWN + ["algo.replay_size=5000"]),
 }
 FILL = 50_000
 

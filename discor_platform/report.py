@@ -4,7 +4,7 @@ tables, figures and the offline dashboard ``index.html``."""
 from __future__ import annotations
 
 import argparse
-import functools
+import math
 import os
 import shutil
 import sys
@@ -188,8 +188,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                         "folders given) have ended; the page reloads itself")
     p.add_argument("--every", type=float, default=30.0, help="--watch: seconds between reports (default 30)")
     a = p.parse_args(argv)
-    if a.every <= 0:
-        print(f"discor_platform.report: error: --every must be > 0 seconds, got {a.every:g}", file=sys.stderr)
+    if not (math.isfinite(a.every) and a.every > 0):
+        print(f"discor_platform.report: error: --every must be a number of seconds > 0, got {a.every:g}",
+              file=sys.stderr)
         return 2
     missing = [str(x) for x in a.paths if not x.exists()]
     if missing:
@@ -198,13 +199,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     if a.out.exists() and not a.out.is_dir():
         print(f"discor_platform.report: error: --out {a.out} is a file, not a folder; pass a folder", file=sys.stderr)
         return 2
-    write = functools.partial(report, a.paths, a.out, a.title, nontrivial=a.nontrivial, compress=a.compress)
     if a.watch:
-        from discor_platform.analysis.watch import watch
+        from discor_platform.analysis.watch import sweep_folders, watch
 
-        watch(a.paths, lambda live: write(quiet=live is not None, live=live), a.every)
+        own = [s / "report" for s in sweep_folders(a.paths)]
+        if any(a.out.resolve() == o.resolve() for o in own):
+            print(f"discor_platform.report: error: --out {a.out} is where the sweep writes its own report when it "
+                  "ends; watch into another folder (e.g. --out live)", file=sys.stderr)
+            return 2
+        try:
+            watch(a.paths, a.out, lambda folder, live: report(a.paths, folder, a.title, quiet=True,
+                                                              nontrivial=a.nontrivial, compress=a.compress,
+                                                              live=live), a.every)
+        except KeyboardInterrupt:  # a second Ctrl-C, during the last report
+            print("discor_platform.report: stopped", file=sys.stderr)
+            return 130
     else:
-        write()
+        report(a.paths, a.out, a.title, nontrivial=a.nontrivial, compress=a.compress)
     return 0
 
 

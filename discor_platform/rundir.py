@@ -67,12 +67,15 @@ def _name(choices, overrides, seed, named_env: bool) -> str:
     return os.path.abspath(os.path.join("results", "runs", str(experiment), env, algo, f"seed{seed}"))
 
 
-def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed, seeds=0) -> str:
+def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed, seeds=0, named_env: bool = True) -> str:
     """The run directory of ``seed``. A ``seeds=[a, b, ...]`` job gets seed a's, its first
-    seed's (so Hydra's files for the job land in a directory of the group)."""
+    seed's (so Hydra's files for the job land in a directory of the group). ``named_env=False``:
+    the name a run had before task, game and id were named in the path (analysis/migrate.py)."""
     if isinstance(seeds, (list, ListConfig)) and seeds and isinstance(seeds[0], int):
         seed = seeds[0]
     overrides = list(overrides)
+    if not named_env:
+        return _name(choices, overrides, seed, named_env=False)
     path = _name(choices, overrides, seed, named_env=True)
     if _env_values(overrides) and not os.path.exists(path):
         # A run made before its task/game/id was named in the path (in the hash then) keeps

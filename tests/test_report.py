@@ -249,3 +249,42 @@ def test_configuration_names_carry_the_experiment_and_the_run_directory_hash(tmp
     names = sorted(config_names(runs).values())
     assert [n.rsplit(" #", 1)[1] for n in names] == ["1234abcd]", "89abcdef]"], names
     assert names[0].startswith("sac [algo.k0=0, algo.k1=0, algo.k2=0, algo.k3=0, ...")
+
+
+def test_seeds_run_before_and_after_the_task_was_named_pool_under_one_env_label(tmp_path):
+    import json
+
+    old, new = make_run(tmp_path / "a", env="mt1", seed=0), make_run(tmp_path / "b", env="mt1", seed=1)
+    for run in (old, new):
+        (run / ".hydra" / "overrides.yaml").write_text("- env=mt1\n- env.task=door-open-v3\n")
+    info = json.loads((new / "run.json").read_text())
+    (new / "run.json").write_text(json.dumps({**info, "env": "mt1-door-open-v3"}))  # as a run writes it now
+    runs, _ = collect([tmp_path])
+    assert {r.label["env"] for r in runs} == {"mt1-door-open-v3"} and len({r.config_id for r in runs}) == 1
+
+
+def test_names_say_the_experiment_of_each_and_stay_unique_when_directory_hashes_are_shared(tmp_path):
+    import shutil
+
+    import yaml
+
+    from discor_platform.analysis.collect import config_names
+
+    def edit(run, **changes):
+        cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        cfg.update(changes)
+        (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
+
+    edit(make_run(tmp_path / "a", seed=0), experiment=None)
+    make_run(tmp_path / "b", seed=0)
+    runs, _ = collect([tmp_path / "a", tmp_path / "b"])
+    assert sorted(config_names(runs).values()) == ["default: sac", "synthetic: sac"]
+    for i in range(2):  # two configurations (five keys apart) in directories of one hash
+        run = make_run(tmp_path / "c" / str(i), seed=0)
+        edit(run, **{f"k{j}": i for j in range(5)})
+        target = tmp_path / "c" / str(i) / "pendulum" / "sac-1234abcd" / "seed0"
+        target.parent.mkdir(parents=True)
+        shutil.move(run, target)
+    runs, _ = collect([tmp_path / "c"])
+    names = config_names(runs)
+    assert len(set(names.values())) == 2 and all("#1234abcd/" in n for n in names.values()), names

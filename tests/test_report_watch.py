@@ -1,9 +1,13 @@
 """report --watch: a report that follows running runs, marked live, until they and their sweep
 have ended; and the whole path through the CLI beside a real sweep."""
 import json
+import os
+import socket
 import subprocess
 import sys
 import time
+
+import pytest
 
 from conftest import TINY, make_run
 from discor_platform.analysis import watch as watch_mod
@@ -17,41 +21,64 @@ def _beat(run, status="running"):
     (run / "run.json").write_text(json.dumps(info))
 
 
-def test_watch_rewrites_a_live_page_until_the_runs_and_the_sweep_end(tmp_path):
+def _sweep(tmp_path, pid=None):
+    """A sweep folder whose one run is live; its launcher is this process unless ``pid``."""
     sweep = tmp_path / "sweep"
     sweep.mkdir()
     (sweep / "multirun.yaml").write_text("{}\n")
+    (sweep / watch_mod.LAUNCHER).write_text(json.dumps({"pid": pid or os.getpid(), "host": socket.gethostname()}))
     run = make_run(tmp_path / "runs", seed=0)
     (sweep / "runs.txt").write_text(f"{run}\n")
     _beat(run)
-    out, calls, naps = tmp_path / "out", [], []
+    return sweep, run
 
-    def write(live):
+
+def _render(paths, calls):
+    def render(folder, live):
         calls.append(live)
-        return report([sweep], out, quiet=True, live=live)
+        return report(paths, folder, quiet=True, live=live)
+    return render
+
+
+def test_watch_rewrites_a_live_page_until_the_runs_and_the_sweep_end(tmp_path):
+    sweep, run = _sweep(tmp_path)
+    out, calls, naps = tmp_path / "out", [], []
 
     def sleep(seconds):
         naps.append(seconds)
         if len(naps) == 1:
             page = (out / "index.html").read_text()
             assert 'id="live"' in page and 'http-equiv="refresh" content="7"' in page
-            assert "1 of 1 runs are running" in page
+            assert "1 of the 1 runs shown are running" in page
+            assert not (tmp_path / ".out.draft").exists()  # drawn beside the folder, swapped in whole
             _beat(run, "finished")  # the run ends; the sweep has not said so yet
         elif len(naps) == 2:
             (sweep / watch_mod.ENDED).write_text("now\n")
         assert len(naps) < 5, "the watch did not stop"
 
-    watch_mod.watch([sweep], write, every_s=7, sleep=sleep)
+    assert watch_mod.watch([sweep], out, _render([sweep], calls), every_s=7, sleep=sleep) == out / "index.html"
     assert calls == [7, 7, None] and naps == [7, 7]
     page = (out / "index.html").read_text()
     assert 'id="live"' not in page and "http-equiv" not in page  # the last report is an ordinary one
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "runs", "sweep"]  # no draft left
 
 
-def test_watch_of_run_folders_stops_when_none_runs(tmp_path):
+def test_a_sweep_whose_launcher_died_without_ending_is_over(tmp_path):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    sweep, run = _sweep(tmp_path, pid=int(dead.stdout))
+    _beat(run, "failed")  # a job failed: Hydra raises and never reaches on_multirun_end
+    calls = []
+    watch_mod.watch([sweep], tmp_path / "out", _render([sweep], calls), every_s=1, sleep=lambda s: None)
+    assert calls == [None]
+
+
+def test_a_run_with_no_evaluation_yet_keeps_the_watch_going(tmp_path):
     run = make_run(tmp_path / "runs", seed=0)
     calls = []
-    watch_mod.watch([tmp_path / "runs"], lambda live: calls.append(live), every_s=1, sleep=lambda s: None)
+    watch_mod.watch([tmp_path / "runs"], tmp_path / "out", _render([tmp_path / "runs"], calls), every_s=1,
+                    sleep=lambda s: None)
     assert calls == [None]  # nothing running: one ordinary report
+    (run / "eval.csv").unlink()  # starting: no evaluation yet, so the report skips it
     _beat(run)
     naps = []
 
@@ -59,7 +86,8 @@ def test_watch_of_run_folders_stops_when_none_runs(tmp_path):
         naps.append(seconds)
         _beat(run, "failed")
 
-    watch_mod.watch([tmp_path / "runs"], lambda live: calls.append(live), every_s=1, sleep=sleep)
+    watch_mod.watch([tmp_path / "runs"], tmp_path / "out", _render([tmp_path / "runs"], calls), every_s=1,
+                    sleep=sleep)
     assert calls == [None, 1, None] and naps == [1]
 
 
@@ -90,10 +118,21 @@ def test_report_watch_follows_a_real_sweep_and_exits_when_it_ends(tmp_path):
     assert 'id="live"' not in final and final.count('<tr class="run"') == 2
 
 
-def test_every_must_be_positive(tmp_path):
+@pytest.mark.parametrize("every", ["0", "-3", "nan", "inf"])
+def test_every_must_be_a_positive_number_of_seconds(tmp_path, every):
     make_run(tmp_path / "runs")
     proc = subprocess.run([sys.executable, "-m", "discor_platform.report", str(tmp_path / "runs"), "--watch",
-                           "--every", "0"], capture_output=True, text=True, cwd=tmp_path)
-    assert proc.returncode == 2 and proc.stderr.strip().splitlines() == [
-        "discor_platform.report: error: --every must be > 0 seconds, got 0"]
+                           "--every", every], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "--every must be a number of seconds > 0" in proc.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_the_watch_may_not_write_the_sweeps_own_report_folder(tmp_path):
+    sweep, _ = _sweep(tmp_path)
+    proc = subprocess.run([sys.executable, "-m", "discor_platform.report", str(sweep), "--watch",
+                           "--out", str(sweep / "report")], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.strip().splitlines() == [
+        f"discor_platform.report: error: --out {sweep / 'report'} is where the sweep writes its own report when it "
+        "ends; watch into another folder (e.g. --out live)"]
+    assert not (sweep / "report").exists()

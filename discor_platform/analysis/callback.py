@@ -4,6 +4,9 @@ of seeds=K) in ``<sweep dir>/runs.txt`` (a file, so jobs in other processes or o
 nodes count too)."""
 from __future__ import annotations
 
+import json
+import os
+import socket
 import time
 from pathlib import Path
 from typing import Any
@@ -17,10 +20,16 @@ class ReportOnMultirunEnd(Callback):
         self.sweep_dir = None
 
     def on_multirun_start(self, config: Any, **kwargs: Any) -> None:
-        from discor_platform.analysis.watch import ENDED
+        from discor_platform.analysis.watch import ENDED, LAUNCHER
 
         self.sweep_dir = Path(str(config.hydra.sweep.dir)).resolve()
+        self.sweep_dir.mkdir(parents=True, exist_ok=True)
         (self.sweep_dir / ENDED).unlink(missing_ok=True)  # the same sweep folder again: it runs again
+        # report --watch: a sweep whose launcher is gone has ended, however it ended; one only
+        # submitted (wait=false) outlives its launcher and never says it has ended.
+        submitted = "launcher" in config.hydra and config.hydra.launcher.get("wait", True) is False
+        me = {"submitted": True} if submitted else {"pid": os.getpid(), "host": socket.gethostname()}
+        (self.sweep_dir / LAUNCHER).write_text(json.dumps(me) + "\n")
 
     def on_job_start(self, config: Any, **kwargs: Any) -> None:
         from hydra.core.hydra_config import HydraConfig

@@ -75,7 +75,7 @@ def _identity(cfg: dict) -> dict:
     return ident
 
 
-def _status(path: Path, info: dict) -> str:
+def run_status(path: Path, info: dict) -> str:
     status = info.get("status", "running")
     if status == "running" and info.get("heartbeat"):  # a live run beats every HEARTBEAT_S
         try:
@@ -126,13 +126,26 @@ def load_run(path: Path) -> Run:
     except Exception as err:  # the evaluations stand on their own: report them, say what is missing
         notes.append(f"train.csv unreadable ({type(err).__name__}: {err}): its evaluations are reported, "
                      "its training curves and DisCor diagnostics are not")
-    env = str(info.get("env") or cfg["env"]["name"])
+    env = _env_label(path, str(info.get("env") or cfg["env"]["name"]))
     if env == "tree":  # each depth of the tree MDP is its own MDP: its own panel, never pooled
         env = f"tree_depth{cfg['env']['depth']}"
     label = {"experiment": str(cfg.get("experiment") or "default"), "suite": str(cfg["env"]["suite"]),
              "env": env, "algo": str(info.get("algo") or cfg["algo"]["name"]),
              "weighting": str(cfg["algo"]["weighting"]["name"]), "seed": str(cfg["seed"])}
-    return Run(path, info, ident, config_id, _status(path, info), ev, train, label, notes)
+    return Run(path, info, ident, config_id, run_status(path, info), ev, train, label, notes)
+
+
+def _env_label(path: Path, env: str) -> str:
+    """run.json's env, with the task, game or id its command gave the env (rundir.env_label),
+    which runs.json of runs made before that was named lacks: its seeds pool with later ones."""
+    from discor_platform.rundir import env_label
+
+    try:
+        overrides = yaml.safe_load((path / ".hydra" / "overrides.yaml").read_text()) or []
+    except (OSError, yaml.YAMLError):
+        return env
+    suffix = env_label("", [str(o) for o in overrides])
+    return env if not suffix or env.endswith(suffix) else env + suffix
 
 
 def _numbers(frame: pd.DataFrame, name: str, columns) -> None:
@@ -212,10 +225,15 @@ def config_names(runs: List[Run]) -> Dict[str, str]:
     where = {}
     for r in sorted(runs, key=lambda r: str(r.path)):
         where.setdefault(r.config_id, run_dir_hash(r.path) or r.config_id[:6])
+    shared = {h for h in where.values() if list(where.values()).count(h) > 1}
+    where = {cid: f"{h}/{cid[:6]}" if h in shared else h for cid, h in where.items()}  # names stay unique
     names = {}
     for cid, diff in differences(runs).items():
         diff = dict(diff)
-        prefix = f"{experiment[cid]}: " if diff.pop("experiment", None) is not None else ""
+        prefix = ""
+        if "experiment" in diff:  # runs of several experiments compared: each says which
+            diff.pop("experiment")
+            prefix = f"{experiment[cid]}: "
         shown = ", ".join(f"{k}={v}" for k, v in list(diff.items())[:4])
         if len(diff) > 4:
             shown += f", ... #{where[cid]}"

@@ -88,8 +88,8 @@ def write(out: Path, runs: List[dict], figures: List[dict], skipped: List[dict],
         running = sum(r["status"] == "running" for r in runs)
         refresh = f'<meta http-equiv="refresh" content="{max(1, round(live))}">'
         banner = (f'<p id="live" class="running">Live: written at {_e(time.strftime("%Y-%m-%d %H:%M:%S"))}, '
-                  f"rewritten every {live:g} s while runs train; {running} of {len(runs)} runs are running "
-                  "(their last evaluations are not final).</p>")
+                  f"rewritten every {live:g} s while runs train; {running} of the {len(runs)} runs shown are running "
+                  "(their last evaluations are not final; runs with no evaluation yet are under Skipped).</p>")
     page = f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">{refresh}<title>{_e(title)}</title><style>{_STYLE}</style></head>
 <body><h1>{_e(title)}</h1>{banner}

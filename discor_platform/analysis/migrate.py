@@ -68,7 +68,9 @@ def _added_keys(run: Path) -> Path:
             overrides = OmegaConf.to_container(OmegaConf.load(hydra / "overrides.yaml")) + [override]
             saved = OmegaConf.load(hydra / "hydra.yaml")
             saved.hydra.overrides.task = list(saved.hydra.overrides.task) + [override]
-            name = Path(run_dir_name(saved.hydra.runtime.choices, overrides, cfg["seed"], cfg.get("seeds", 0)))
+            # the run's own naming: every run migrate adds a key to predates named tasks, games and ids
+            name = Path(run_dir_name(saved.hydra.runtime.choices, overrides, cfg["seed"], cfg.get("seeds", 0),
+                                     named_env=False))
             saved.hydra.runtime.output_dir = str(Path(saved.hydra.runtime.output_dir).parent.parent
                                                  / name.parent.name / run.name)
             writes.update({"overrides.yaml": OmegaConf.to_yaml(OmegaConf.create(overrides)),

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib import colormaps  # noqa: E402
 
-_NAME = re.compile(r"^(?P<algo>[^\[]+?)(?: \[(?P<inner>.*)\])?$")
+_NAME = re.compile(r"^(?:(?P<exp>[^:\[]+): )?(?P<algo>[^\[]+?)(?: \[(?P<inner>.*)\])?$")
 
 
 def short_labels(configs: Iterable[str]) -> Dict[str, str]:
@@ -31,8 +31,8 @@ def short_labels(configs: Iterable[str]) -> Dict[str, str]:
             key, _, value = item.partition("=")
             parts.append(value if key == "weighting" else f"{key.rsplit('.', 1)[-1]}={value}" if value else key)
         inner = ", ".join(parts)
-        algo = m.group("algo")
-        out[c] = (f"{algo}: {inner}" if inner else algo) if len(algos) > 1 else (inner or algo)
+        algo, exp = m.group("algo"), f"{m.group('exp')}: " if m.group("exp") else ""  # config_names' experiment
+        out[c] = exp + ((f"{algo}: {inner}" if inner else algo) if len(algos) > 1 else (inner or algo))
     if len(set(out.values())) < len(out):  # shortening merged two names: keep them whole
         return {c: c for c in configs}
     return out
