@@ -288,3 +288,15 @@ def test_names_say_the_experiment_of_each_and_stay_unique_when_directory_hashes_
     runs, _ = collect([tmp_path / "c"])
     names = config_names(runs)
     assert len(set(names.values())) == 2 and all("#1234abcd/" in n for n in names.values()), names
+    # the same overrides on two envs are one design: one name (one colour, pooled by rliable's aggregates)
+    for env in ("alpha", "beta"):
+        run = make_run(tmp_path / "d" / env, env=env, seed=0)
+        edit(run, **{f"k{j}": 1 for j in range(5)})
+        target = tmp_path / "d" / env / env / "sac-89abcdef" / "seed0"
+        target.parent.mkdir(parents=True)
+        shutil.move(run, target)
+    make_run(tmp_path / "d" / "alpha2", env="alpha", seed=0)  # a sibling, so that the keys differ
+    make_run(tmp_path / "d" / "beta2", env="beta", seed=0)
+    runs, _ = collect([tmp_path / "d"])
+    named = {r.label["env"]: config_names(runs)[r.config_id] for r in runs if "89abcdef" in str(r.path)}
+    assert named["alpha"] == named["beta"] and named["alpha"].endswith("#89abcdef]"), named

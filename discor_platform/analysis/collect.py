@@ -222,11 +222,13 @@ def config_names(runs: List[Run]) -> Dict[str, str]:
     finds its runs on disk)."""
     algo = {r.config_id: r.label["algo"] for r in runs}
     experiment = {r.config_id: r.label["experiment"] for r in runs}
-    where = {}
+    where, env = {}, {r.config_id: r.label["env"] for r in runs}
     for r in sorted(runs, key=lambda r: str(r.path)):
         where.setdefault(r.config_id, run_dir_hash(r.path) or r.config_id[:6])
-    shared = {h for h in where.values() if list(where.values()).count(h) > 1}
-    where = {cid: f"{h}/{cid[:6]}" if h in shared else h for cid, h in where.items()}  # names stay unique
+    # One hash on several envs is one design (one name, one colour); two configurations of one
+    # env sharing a hash (a preset edited between seeds) get their config ids too.
+    pairs = [(env[cid], h) for cid, h in where.items()]
+    where = {cid: f"{h}/{cid[:6]}" if pairs.count((env[cid], h)) > 1 else h for cid, h in where.items()}
     names = {}
     for cid, diff in differences(runs).items():
         diff = dict(diff)
