@@ -180,16 +180,30 @@ def test_rliable_intervals_are_the_same_every_time_whatever_numpy_global_rng_hol
     assert "discor_sac,sac" in first[2][0]
 
 
-def test_rliable_says_nothing_through_absl_logging(caplog):
-    """A sweep's Hydra logging would print rliable's 'Calculating estimates for ...' as [HYDRA] lines."""
-    import logging
+def test_rliable_says_nothing_through_absl_logging(tmp_path):
+    """A sweep's Hydra logging would print rliable's 'Calculating estimates for ...' as [HYDRA] lines:
+    a report in a fresh process with logging at INFO, as a sweep's end has it, prints none."""
+    import subprocess
+    import sys
 
-    rng = np.random.default_rng(0)
-    with caplog.at_level(logging.INFO):
-        logging.getLogger("absl").setLevel(logging.INFO)
-        agg.rliable_aggregates({"discor_sac": rng.normal(size=(3, 2)), "sac": rng.normal(size=(3, 2))})
-    assert [r.getMessage() for r in caplog.records if "Calculating estimates" in r.getMessage()] == []
-    assert logging.getLogger("absl").level == logging.INFO  # left as it was
+    for env in ("alpha", "beta"):
+        for algo in ("sac", "discor_sac"):
+            for s in range(3):
+                make_run(tmp_path / "runs", env=env, algo=algo, seed=s, values=(0.0, 1.0 + s))
+    code = f"""if True:
+        import logging
+        logging.basicConfig(level=logging.INFO, format="[HYDRA] %(message)s")
+        from absl import logging as absl_logging
+        before = absl_logging.get_verbosity()
+        from discor_platform.report import report
+        report([{str(tmp_path / "runs")!r}], {str(tmp_path / "out")!r}, quiet=True)
+        print("verbosity kept", absl_logging.get_verbosity() == before)
+    """
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "out" / "figures" / "aggregate_iqm_mean.png").is_file()  # rliable ran
+    assert "Calculating estimates" not in proc.stderr + proc.stdout, proc.stderr[-2000:]
+    assert "verbosity kept True" in proc.stdout  # absl's verbosity is left as it was
 
 
 def test_one_seed_has_no_interval_and_says_so(tmp_path):

@@ -191,15 +191,16 @@ def rliable_aggregates(matrices: Dict[str, np.ndarray], reps: int = 1000, poi_re
 def quiet_rliable():
     """rliable logs 'Calculating estimates for <key> ...' per configuration through absl, which
     a sweep's Hydra logging prints as [HYDRA] lines: the report says what it does itself."""
-    import logging
+    from absl import logging as absl_logging
 
-    absl = logging.getLogger("absl")
-    level = absl.level
-    absl.setLevel(logging.WARNING)
+    # absl's own verbosity: setting its Python logger's level alone is undone by absl on its
+    # first log call (it sets that level from the verbosity flag), which let the first call print.
+    verbosity = absl_logging.get_verbosity()
+    absl_logging.set_verbosity(absl_logging.WARNING)
     try:
         yield
     finally:
-        absl.setLevel(level)
+        absl_logging.set_verbosity(verbosity)
 
 
 @contextlib.contextmanager
