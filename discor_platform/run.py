@@ -86,8 +86,7 @@ def _seed_cfg(cfg: DictConfig, seed: int) -> DictConfig:
 
 
 def _seed_overrides(overrides, seed: int) -> List[str]:
-    kept = [o for o in overrides if rundir._override_key(o) not in ("seed", "seeds")]
-    return kept + [f"seed={seed}"]
+    return rundir.without_seed(overrides) + [f"seed={seed}"]
 
 
 def _plan(runs, say: bool = True):

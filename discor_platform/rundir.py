@@ -33,6 +33,11 @@ def _override_key(override: str) -> str:
     return override.split("=", 1)[0].lstrip("+~")
 
 
+def without_seed(overrides: Iterable[str]) -> List[str]:
+    """The overrides less ``seed=`` and ``seeds=`` (a seed's own command, a configuration's)."""
+    return [str(o) for o in overrides if _override_key(str(o)) not in ("seed", "seeds")]
+
+
 def _is_identity(key: str) -> bool:
     return not any(key == k or key.startswith(k + ".") or key.startswith(k + "/") for k in _NOT_IDENTITY)
 

@@ -231,31 +231,34 @@ def test_summary_table_shows_each_configurations_command_without_its_seed(tmp_pa
     assert "Pendulum: a random policy scores about -1200 to -1500" in page
 
 
+def _edit_config(run, **changes):
+    """Set dotted keys of a made run's saved config.yaml."""
+    import yaml
+
+    cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+    for key, value in changes.items():
+        *parents, leaf = key.split(".")
+        node = cfg
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
+
+
 def test_configuration_names_carry_the_experiment_and_the_run_directory_hash(tmp_path):
     import shutil
 
-    import yaml
 
     from discor_platform.analysis.collect import config_names
 
-    def edit(run, **changes):
-        cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
-        for key, value in changes.items():
-            *parents, leaf = key.split(".")
-            node = cfg
-            for p in parents:
-                node = node.setdefault(p, {})
-            node[leaf] = value
-        (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
-
-    edit(make_run(tmp_path / "a", seed=0), experiment="gym")
+    _edit_config(make_run(tmp_path / "a", seed=0), experiment="gym")
     make_run(tmp_path / "b", seed=0)  # experiment "synthetic"
     runs, _ = collect([tmp_path / "a", tmp_path / "b"])
     assert sorted(config_names(runs).values()) == ["gym: sac", "synthetic: sac"]
     # More than four differences: the name ends with the hash of the run directory's name.
     for i, digest in enumerate(("1234abcd", "89abcdef")):
         run = make_run(tmp_path / "c" / str(i), seed=0)
-        edit(run, **{f"algo.k{j}": i for j in range(5)})
+        _edit_config(run, **{f"algo.k{j}": i for j in range(5)})
         target = run.parent.parent / f"sac-{digest}" / "seed0"
         target.parent.mkdir()
         shutil.move(run, target)
@@ -280,22 +283,16 @@ def test_seeds_run_before_and_after_the_task_was_named_pool_under_one_env_label(
 def test_names_say_the_experiment_of_each_and_stay_unique_when_directory_hashes_are_shared(tmp_path):
     import shutil
 
-    import yaml
 
     from discor_platform.analysis.collect import config_names
 
-    def edit(run, **changes):
-        cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
-        cfg.update(changes)
-        (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
-
-    edit(make_run(tmp_path / "a", seed=0), experiment=None)
+    _edit_config(make_run(tmp_path / "a", seed=0), experiment=None)
     make_run(tmp_path / "b", seed=0)
     runs, _ = collect([tmp_path / "a", tmp_path / "b"])
     assert sorted(config_names(runs).values()) == ["default: sac", "synthetic: sac"]
     for i in range(2):  # two configurations (five keys apart) in directories of one hash
         run = make_run(tmp_path / "c" / str(i), seed=0)
-        edit(run, **{f"k{j}": i for j in range(5)})
+        _edit_config(run, **{f"k{j}": i for j in range(5)})
         target = tmp_path / "c" / str(i) / "pendulum" / "sac-1234abcd" / "seed0"
         target.parent.mkdir(parents=True)
         shutil.move(run, target)
@@ -305,7 +302,7 @@ def test_names_say_the_experiment_of_each_and_stay_unique_when_directory_hashes_
     # the same overrides on two envs are one design: one name (one colour, pooled by rliable's aggregates)
     for env in ("alpha", "beta"):
         run = make_run(tmp_path / "d" / env, env=env, seed=0)
-        edit(run, **{f"k{j}": 1 for j in range(5)})
+        _edit_config(run, **{f"k{j}": 1 for j in range(5)})
         target = tmp_path / "d" / env / env / "sac-89abcdef" / "seed0"
         target.parent.mkdir(parents=True)
         shutil.move(run, target)

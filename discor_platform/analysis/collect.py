@@ -33,6 +33,7 @@ class Run:
     train: Optional[pd.DataFrame] = None
     label: Dict[str, str] = field(default_factory=dict)
     notes: List[str] = field(default_factory=list)  # what of the run could not be read (its train.csv)
+    overrides: Optional[List[str]] = None  # its command's (.hydra/overrides.yaml); None without the file
 
 
 @dataclass
@@ -126,25 +127,29 @@ def load_run(path: Path) -> Run:
     except Exception as err:  # the evaluations stand on their own: report them, say what is missing
         notes.append(f"train.csv unreadable ({type(err).__name__}: {err}): its evaluations are reported, "
                      "its training curves and DisCor diagnostics are not")
-    env = _env_label(path, str(info.get("env") or cfg["env"]["name"]))
+    overrides = _overrides(path)
+    env = _env_label(str(info.get("env") or cfg["env"]["name"]), overrides or [])
     if env == "tree":  # each depth of the tree MDP is its own MDP: its own panel, never pooled
         env = f"tree_depth{cfg['env']['depth']}"
     label = {"experiment": str(cfg.get("experiment") or "default"), "suite": str(cfg["env"]["suite"]),
              "env": env, "algo": str(info.get("algo") or cfg["algo"]["name"]),
              "weighting": str(cfg["algo"]["weighting"]["name"]), "seed": str(cfg["seed"])}
-    return Run(path, info, ident, config_id, run_status(path, info), ev, train, label, notes)
+    return Run(path, info, ident, config_id, run_status(path, info), ev, train, label, notes, overrides)
 
 
-def _env_label(path: Path, env: str) -> str:
+def _overrides(path: Path) -> Optional[List[str]]:
+    try:
+        return [str(o) for o in yaml.safe_load((path / ".hydra" / "overrides.yaml").read_text()) or []]
+    except (OSError, yaml.YAMLError):
+        return None
+
+
+def _env_label(env: str, overrides: List[str]) -> str:
     """run.json's env, with the task, game or id its command gave the env (rundir.env_label),
     which runs.json of runs made before that was named lacks: its seeds pool with later ones."""
     from discor_platform.rundir import env_label
 
-    try:
-        overrides = yaml.safe_load((path / ".hydra" / "overrides.yaml").read_text()) or []
-    except (OSError, yaml.YAMLError):
-        return env
-    suffix = env_label("", [str(o) for o in overrides])
+    suffix = env_label("", overrides)
     return env if not suffix or env.endswith(suffix) else env + suffix
 
 

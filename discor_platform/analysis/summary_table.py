@@ -7,7 +7,6 @@ import html
 from typing import Dict, List
 
 import pandas as pd
-import yaml
 
 # What a reader needs to judge a score, per env label (the facts are in tests/test_learning.py
 # and the envs' definitions), then per metric.
@@ -45,12 +44,11 @@ def _e(x) -> str:
 
 def _command(run) -> str:
     """The run's command line without its seed (the seeds are their own column)."""
-    try:
-        overrides = yaml.safe_load((run.path / ".hydra" / "overrides.yaml").read_text()) or []
-    except (OSError, yaml.YAMLError):
+    from discor_platform.rundir import without_seed
+
+    if run.overrides is None:
         return "(no .hydra/overrides.yaml)"
-    kept = [str(o) for o in overrides if str(o).split("=", 1)[0].lstrip("+~") not in ("seed", "seeds")]
-    return "python -m discor_platform " + " ".join(kept)
+    return "python -m discor_platform " + " ".join(without_seed(run.overrides))
 
 
 def setup(runs) -> Dict[tuple, dict]:
