@@ -108,7 +108,9 @@ def test_a_fused_dqn_seed_state_is_a_single_runs():
     assert avg[0].abs().sum() > 0
 
 
-DQN_SEEDS_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=1200", "trainer.eval_every=400",
+# 3600 steps leave ~10 s after the first checkpoint: at 1200 a loaded CI machine once finished
+# the run inside the test's random delay before the kill.
+DQN_SEEDS_ARGS = TINY + ["env=cartpole", "algo=discor_dqn", "trainer.total_steps=3600", "trainer.eval_every=1200",
                          "trainer.checkpoint_every=100", "trainer.warmup_steps=100", "trainer.updates_per_step=0.5",
                          "trainer.eval_episodes=2", "algo.target_update_period=50", "algo.n_step=3",
                          "env.num_envs=2", "seeds=2", "seed=21"]
