@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 
 
 def make_runs(root: Path, n_runs: int, n_evals: int) -> None:

@@ -174,7 +174,7 @@ def test_run_dir_names_the_task_game_or_id_an_override_gives_the_env(tmp_path, m
 
 def test_a_run_of_an_overridden_env_id_is_named_recorded_and_reported_by_it(workdir):
     import pandas as pd
-    from discor_platform.report import report
+    from discor_platform.analysis.report import report
 
     cli(TINY + ["env=pendulum", "env.id=Pendulum-v1", "algo=sac", "trainer.mc_value_error=false"], workdir)
     (run,) = run_dirs(workdir)

@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 from conftest import make_run
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None,

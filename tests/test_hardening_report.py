@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from conftest import make_run
-from discor_platform import report as report_cli
+from discor_platform.analysis import report as report_cli
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis import figures
 

@@ -42,7 +42,7 @@ def test_record_copies_small_files_only_and_makes_paths_relative(tmp_path):
 def test_a_compressed_report_writes_one_gzipped_table_per_env_byte_identical_twice(tmp_path):
     import pandas as pd
 
-    from discor_platform.report import report
+    from discor_platform.analysis.report import report
 
     make_run(tmp_path / "runs", seed=0)
     make_run(tmp_path / "runs", seed=1)
@@ -209,7 +209,7 @@ def test_the_sharded_tidy_table_reads_back_as_the_plain_one(tmp_path):
     import pandas as pd
 
     from discor_platform.analysis.tidy_file import read_evaluations, shard_name
-    from discor_platform.report import report
+    from discor_platform.analysis.report import report
 
     make_run(tmp_path / "runs", env="pendulum", seed=0, values=(0.0, 1.0))
     make_run(tmp_path / "runs", env="hopper", seed=0, values=(2.0, 3.0, 5.0))

@@ -9,7 +9,7 @@ import pytest
 from conftest import TINY, cli, make_run
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis.collect import collect, tidy_eval
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 
 
 def test_seed_statistics_by_hand(tmp_path):
@@ -195,7 +195,7 @@ def test_rliable_says_nothing_through_absl_logging(tmp_path):
         logging.basicConfig(level=logging.INFO, format="[HYDRA] %(message)s")
         from absl import logging as absl_logging
         before = absl_logging.get_verbosity()
-        from discor_platform.report import report
+        from discor_platform.analysis.report import report
         report([{str(tmp_path / "runs")!r}], {str(tmp_path / "out")!r}, quiet=True)
         print("verbosity kept", absl_logging.get_verbosity() == before)
     """

@@ -5,7 +5,7 @@ import sys
 import pandas as pd
 
 from discor_platform.analysis.collect import collect
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 from conftest import make_run
 
 

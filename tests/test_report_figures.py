@@ -5,7 +5,7 @@ import pandas as pd
 import yaml
 
 from discor_platform.analysis.style import Style, colours, short_labels, x_unit
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 from conftest import make_run
 
 

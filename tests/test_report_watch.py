@@ -11,7 +11,7 @@ import pytest
 
 from conftest import TINY, make_run
 from discor_platform.analysis import watch as watch_mod
-from discor_platform.report import report
+from discor_platform.analysis.report import report
 
 
 def _beat(run, status="running"):

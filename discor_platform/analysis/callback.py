@@ -59,7 +59,7 @@ class ReportOnMultirunEnd(Callback):
             (self.sweep_dir / ENDED).write_text(time.strftime("%Y-%m-%dT%H:%M:%S%z") + "\n")
         if not self.enabled or self.sweep_dir is None or not (self.sweep_dir / "runs.txt").is_file():
             return
-        from discor_platform.report import report
+        from discor_platform.analysis.report import report
 
         listed = (self.sweep_dir / "runs.txt").read_text().split()
         paths = sorted({Path(p) for p in listed if Path(p, "run.json").is_file()})
