@@ -12,6 +12,7 @@ from pathlib import Path
 from omegaconf import DictConfig
 
 from discor_platform import rundir
+from discor_platform.config import history
 from discor_platform.logging.metadata import RunInfo, now
 from discor_platform.run_contract import check_contract
 from discor_platform.storage import StorageError, remove_quietly
@@ -24,7 +25,7 @@ def check_run_dir(cfg: DictConfig, run_dir: Path, say: bool = True) -> RunInfo |
     check_contract(run_dir)
     info = RunInfo(run_dir / "run.json")
     if info.data:
-        rundir.check_same_config(run_dir, cfg)
+        history.check_same_config(run_dir, cfg)
         if info.data.get("status") == "finished":
             if say:
                 print(f"discor_platform: run already finished, nothing to do: {run_dir}")

@@ -75,7 +75,7 @@ def _name(choices, overrides, seed, named_env: bool) -> str:
 def run_dir_name(choices: DictConfig, overrides: Iterable[str], seed, seeds=0, named_env: bool = True) -> str:
     """The run directory of ``seed``. A ``seeds=[a, b, ...]`` job gets seed a's, its first
     seed's (so Hydra's files for the job land in a directory of the group). ``named_env=False``:
-    the name a run had before task, game and id were named in the path (analysis/migrate.py)."""
+    the name a run had before task, game and id were named in the path (config/history.py migrates)."""
     if isinstance(seeds, (list, ListConfig)) and seeds and isinstance(seeds[0], int):
         seed = seeds[0]
     overrides = list(overrides)
@@ -111,59 +111,6 @@ def identity(cfg) -> dict:
 
     walk(OmegaConf.to_container(cfg, resolve=True, enum_to_str=True) if isinstance(cfg, DictConfig) else cfg)
     return flat
-
-
-def _tau_rule_ran(saved: dict) -> str:
-    """Before tau_rule, tabular DisCor (exact mode, the sampled oracle) took tau from the mean
-    of its exponent's argument unless tau was fixed; online DisCor always moved it as the paper."""
-    tabular = saved.get("trainer.source") == "exact" or saved.get("algo.weighting.name") == "discor_oracle"
-    return "mean_exponent" if tabular and not saved.get("algo.weighting.fixed_tau") else "moving_average"
-
-
-# Keys added to the configuration after runs were made with it: a saved config without one
-# ran as this value does (a function of the saved flat config where that depends on it), so it
-# may resume under it.
-ADDED_LATER = {"precision": "fp32", "compile": False, "replay_device": "auto", "algo.weighting.exact_base": "uniform",
-               "algo.weighting.next_actions": "independent", "algo.weighting.delta_init": "zero",
-               "algo.weighting.tau_rule": _tau_rule_ran}
-
-
-def ran_as(key: str, saved: dict):
-    """The value an ADDED_LATER key had in a run whose flat config ``saved`` lacks it."""
-    value = ADDED_LATER[key]
-    return value(saved) if callable(value) else value
-
-
-# Keys dropped from a schema where they never had an effect (exact FQI fits every (s, a) and
-# keeps no replay): a saved config that has one resumes without it.
-REMOVED_LATER = ("algo.batch_size", "algo.replay_size", "algo.n_step", "algo.task_balanced", "algo.frame_slack")
-
-
-def renamed_keys() -> dict:
-    """Keys renamed since runs were made (each algorithm schema's ``renamed``): old -> new."""
-    from discor_platform.config.schema import ALGO_SCHEMAS
-
-    return {f"algo.{old}": f"algo.{new}" for c in ALGO_SCHEMAS.values() for old, new in c.renamed.items()}
-
-
-def check_same_config(run_dir: Path, cfg: DictConfig) -> None:
-    saved_path = run_dir / ".hydra" / "config.yaml"
-    if not saved_path.exists():
-        raise ConfigError(f"{run_dir} has a run.json but no .hydra/config.yaml; it is damaged, refusing to resume")
-    saved, now = identity(OmegaConf.load(saved_path)), identity(cfg)
-    for key in RESUMES_ELSEWHERE:
-        saved.pop(key, None)
-        now.pop(key, None)
-    renamed = renamed_keys()
-    saved = {renamed.get(k, k) if renamed.get(k) in now else k: v for k, v in saved.items()}  # same knob, new name
-    saved = {**{k: ran_as(k, saved) for k in ADDED_LATER if k in now}, **saved}  # keys this configuration has
-    saved = {k: v for k, v in saved.items() if k in now or k not in REMOVED_LATER}
-    diff = [f"{k}: {saved.get(k, '<absent>')!r} -> {now.get(k, '<absent>')!r}"
-            for k in sorted(set(saved) | set(now)) if saved.get(k) != now.get(k)]
-    if diff:
-        raise ConfigError(f"run directory {run_dir} was made by a different configuration "
-                          f"({'; '.join(diff[:3])}{'; ...' if len(diff) > 3 else ''}); "
-                          f"pass another hydra.run.dir or remove that directory")
 
 
 def check_log_layout(run_dir: Path, cfg: DictConfig, keys) -> None:

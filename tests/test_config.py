@@ -198,7 +198,7 @@ def test_a_discor_run_saved_before_next_actions_existed_resumes_as_independent(t
     import yaml
     from omegaconf import OmegaConf
 
-    from discor_platform import rundir
+    from discor_platform.config import history
     from discor_platform.config.errors import ConfigError
 
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
@@ -208,6 +208,6 @@ def test_a_discor_run_saved_before_next_actions_existed_resumes_as_independent(t
     del saved["algo"]["weighting"]["next_actions"]
     (tmp_path / ".hydra").mkdir()
     (tmp_path / ".hydra" / "config.yaml").write_text(yaml.safe_dump(saved))
-    rundir.check_same_config(tmp_path, cfg)  # the same configuration: no error
+    history.check_same_config(tmp_path, cfg)  # the same configuration: no error
     with pytest.raises(ConfigError, match="next_actions: 'independent' -> 'shared'"):
-        rundir.check_same_config(tmp_path, shared)
+        history.check_same_config(tmp_path, shared)

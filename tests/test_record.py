@@ -130,7 +130,7 @@ def test_migrate_lets_recorded_runs_rerun_from_their_overrides(tmp_path):
     import yaml
 
     from conftest import cli
-    from discor_platform.analysis.migrate import migrate
+    from discor_platform.config.history import migrate
 
     results = Path(__file__).resolve().parents[1] / "results"
     record = tmp_path / "record"
@@ -166,7 +166,7 @@ def test_migrate_records_the_tau_rule_a_run_ran_with(tmp_path):
     import yaml
 
     from conftest import cli
-    from discor_platform.analysis.migrate import migrate
+    from discor_platform.config.history import migrate
 
     results = Path(__file__).resolve().parents[1] / "results"
     migrated = "tabular_exact/runs/cliffwalk/fqi-86bcead8/seed0"  # the oracle at alpha 0.01, mean_exponent

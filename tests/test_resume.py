@@ -11,7 +11,7 @@ import pytest
 
 from conftest import (TINY, _assert_same_tree, _final, _reference_and_killed, _start, _train_rows,  # noqa: F401
                       _wait_for_checkpoint, cli, run_dirs)
-from discor_platform import rundir
+from discor_platform.config import history
 
 ARGS = TINY + ["trainer.total_steps=1200", "trainer.eval_every=300", "trainer.checkpoint_every=100",
                "trainer.warmup_steps=100", "trainer.eval_episodes=2", "env.num_envs=2",
@@ -100,7 +100,7 @@ def test_a_run_saved_before_newer_config_keys_still_resumes(reference, tmp_path)
     old = tmp_path / "old_run"
     shutil.copytree(reference, old)
     saved = yaml.safe_load((old / ".hydra" / "config.yaml").read_text())
-    for key in rundir.ADDED_LATER:
+    for key in history.ADDED_LATER:
         *parents, leaf = key.split(".")
         node = saved
         for part in parents:

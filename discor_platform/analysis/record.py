@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from discor_platform.analysis.collect import find_run_dirs
-from discor_platform.analysis.migrate import migrate
+from discor_platform.config.history import migrate
 from discor_platform.storage import replace_atomically
 
 SMALL_FILES = ("run.json", "eval.csv", "train.csv", ".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml")

@@ -16,11 +16,12 @@ def require(ok: bool, msg: str) -> None:
         raise ConfigError(msg)
 
 
-def unknown_key(full_key: str, schema, fields, where: str = "") -> str:
+def unknown_key(full_key: str, fields, where: str = "", renamed=None) -> str:
     """The one line for a key a schema does not have: the key's new name if it was renamed
-    (the schema's ``renamed``), else the closest field and all valid ones (of ``where``)."""
+    (``renamed``: old -> new, config/history.py's), else the closest field and all valid ones
+    (of ``where``)."""
     prefix, _, leaf = str(full_key).rpartition(".")
-    new = getattr(schema, "renamed", {}).get(leaf)
+    new = (renamed or {}).get(leaf)
     if new is not None:
         return f"'{full_key}' is now '{prefix + '.' if prefix else ''}{new}'"
     return (f"unknown key '{full_key}'{suggest(leaf, fields)}; valid keys{' of ' + where if where else ''}: "

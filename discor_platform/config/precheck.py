@@ -24,6 +24,7 @@ from omegaconf import OmegaConf, open_dict, read_write
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from discor_platform.config.errors import ConfigError, suggest, unknown_key
+from discor_platform.config.history import renamed_of
 from discor_platform.config.memory import check_memory
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
@@ -72,7 +73,7 @@ def _one_line(err: Exception) -> str:
                 "algo=fqi trainer=exact (exact mode)")
     if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
-        return unknown_key(cause.full_key, cause.object_type, fields)
+        return unknown_key(cause.full_key, fields, renamed=renamed_of(cause.object_type))
     choice = re.match(r"Invalid value '(.*)', expected one of \[(.*)\]", str(cause).splitlines()[0]) if cause else None
     if isinstance(cause, ValidationError) and choice:  # an Enum field (config/choices.py)
         value, options = choice.group(1), choice.group(2).split(", ")

@@ -13,7 +13,7 @@ priority exponent alpha (Schaul et al.) is ``algo.weighting.alpha``, inside PER'
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Dict, List, Optional, Tuple
+from typing import Any, ClassVar, List, Optional, Tuple
 
 from omegaconf import MISSING
 
@@ -34,7 +34,6 @@ class AlgoConfig:
     fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
     agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
     compilable: ClassVar[bool] = False            # compile=true can torch.compile its update
-    renamed: ClassVar[Dict[str, str]] = {}        # a key's old name -> its name now (refused, naming it)
     mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
     gamma: float = 0.99
     # Hidden layer widths shared by the actor and the critics.
@@ -78,7 +77,6 @@ class SACConfig(OnlineAlgoConfig):
     fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
     compilable: ClassVar[bool] = True
-    renamed: ClassVar[Dict[str, str]] = {"tau": "target_update_rate"}  # old key -> its name now
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
@@ -107,7 +105,6 @@ class DQNConfig(OnlineAlgoConfig):
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.dqn.DQN"
-    renamed: ClassVar[Dict[str, str]] = {"soft_temperature": "alpha"}  # old key -> its name now
     batch_size: int = 32
     hidden_sizes: List[int] = field(default_factory=lambda: [512])
     # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
@@ -160,7 +157,6 @@ class FQIConfig(AlgoConfig):
     action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
     mixed_precision: ClassVar[bool] = False       # computes in fp32
-    renamed: ClassVar[Dict[str, str]] = {"soft_temperature": "alpha"}  # old key -> its name now
     gamma: float = 0.95
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
     network: FQINetwork = FQINetwork.mlp  # mlp on the features | tabular (a linear layer on a one-hot of s)

@@ -8,6 +8,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from discor_platform.config.errors import ConfigError, require as _require, unknown_key
+from discor_platform.config.history import renamed_of
 from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
 
 
@@ -28,7 +29,7 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
     for key in node.keys():
         full = f"{path}.{key}" if path else str(key)
         if key not in fields:
-            raise ConfigError(unknown_key(full, schema, fields, where=path or "the top level"))
+            raise ConfigError(unknown_key(full, fields, where=path or "the top level", renamed=renamed_of(schema)))
         child = node._get_node(key)
         if isinstance(child, DictConfig) and not child._is_none() and not child._is_missing():
             check_known_keys(child, full)
