@@ -8,7 +8,7 @@ from __future__ import annotations
 
 
 def make_agent(cfg, spec, device, trainer_cfg, mdp=None, precision: str = "fp32", compile_: bool = False):
-    """The agent its schema names (config/schema.py's ``agent_class``), built by its ``build``."""
+    """The agent its schema names (config/algo_schema.py's ``agent_class``), built by its ``build``."""
     from hydra.utils import get_class
     from omegaconf import OmegaConf
 

@@ -142,7 +142,7 @@ class DQN(fused.Fusable):
     def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
         """pi(.|s') for DisCor's next-state error, [..., B, A]: the policy of the online Q
         (error_next_action=online) or of the target Qbar (target); greedy, or Boltzmann at
-        alpha (config/schema.py cites both readings of the paper)."""
+        alpha (config/algo_schema.py cites both readings of the paper)."""
         with self.compute():
             q = (self.q if self.error_policy_online else self.q_target)(next_obs)
         if self.error_policy_online and self.double:

@@ -1,5 +1,6 @@
 """Structured config schemas: the yaml files under conf/ hold values, these hold types
-(the training distributions' in weighting_schema.py).
+(the algorithms' in algo_schema.py, the training distributions' in weighting_schema.py), each
+with the ranges of its own keys (``check``; config/validate.py keeps the rules across nodes).
 
 Each yaml names its schema in its defaults list (e.g. ``- sac_schema``); the schemas are
 registered in Hydra's ConfigStore by :func:`register`. Every knob is documented here once.
@@ -12,178 +13,23 @@ priority exponent alpha (Schaul et al.) is ``algo.weighting.alpha``, inside PER'
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, ClassVar, List, Optional, Tuple
+from dataclasses import dataclass
+from typing import Any, Optional
 
 from omegaconf import MISSING
 
-from discor_platform.config.choices import (
-    Device, DQNOptimizer, ErrorNextAction, FQINetwork, FQIOptimizer, Precision, ReplayDevice, Source, WandbMode)
+from discor_platform.config.choices import Device, Precision, ReplayDevice, Source, WandbMode
 from discor_platform.config.errors import require
-
+from discor_platform.config.algo_schema import (  # noqa: F401  (re-exported: one place to import from)
+    ALGO_SCHEMAS, AlgoConfig, DQNConfig, FQIConfig, OnlineAlgoConfig, SACConfig)
 from discor_platform.config.weighting_schema import (  # noqa: F401  (re-exported: one place to import from)
     WEIGHTING_SCHEMAS, DisCorConfig, DisCorOracleConfig, OnPolicyConfig, PERConfig, ReplayMixtureConfig,
     UniformSAConfig, UniformWeightingConfig, WeightingConfig)
 
-
-@dataclass
-class AlgoConfig:
-    name: str = MISSING
-    # What the agent supports (config/validate.py reads them; not config keys).
-    action_types: ClassVar[Tuple[str, ...]] = ()  # the action spaces it can act in
-    fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
-    agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
-    compilable: ClassVar[bool] = False            # compile=true can torch.compile its update
-    mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
-    gamma: float = 0.99
-    # Hidden layer widths shared by the actor and the critics.
-    hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
-    weighting: Any = MISSING
-
-    @classmethod
-    def check(cls, a) -> None:
-        """Ranges of its own keys, beyond those every algorithm shares (config/validate.py):
-        ConfigError in one line."""
-
-
-@dataclass
-class OnlineAlgoConfig(AlgoConfig):
-    """An agent trained from a replay of collected transitions (SAC, DQN)."""
-    batch_size: int = 256
-    replay_size: int = 1_000_000
-    # n-step returns: targets sum n discounted rewards and bootstrap with gamma^n.
-    n_step: int = 1
-    # Multi-task envs (MT10/MT50): each batch takes B / T transitions from every task's
-    # replay ring instead of B uniform over all. It shapes the uniform draws of uniform
-    # replay and DisCor; PER draws by priority over all tasks' transitions regardless.
-    task_balanced: bool = False
-    # Image observations (Atari): frame slots beyond one per transition, as a fraction of
-    # the capacity, for each episode's first frames (stacks are assembled at sampling time).
-    frame_slack: float = 0.0625
-
-    @classmethod
-    def check(cls, a) -> None:
-        require(a.n_step >= 1, f"algo.n_step must be >= 1, got {a.n_step}")
-        require(a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}")
-        require(a.replay_size >= a.batch_size,
-                f"algo.replay_size ({a.replay_size}) must be >= algo.batch_size ({a.batch_size})")
-        require(a.frame_slack >= 0, f"algo.frame_slack must be >= 0, got {a.frame_slack}")
-
-
-@dataclass
-class SACConfig(OnlineAlgoConfig):
-    name: str = "sac"
-    action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
-    fusable: ClassVar[bool] = True
-    agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
-    compilable: ClassVar[bool] = True
-    actor_lr: float = 3e-4
-    critic_lr: float = 3e-4
-    alpha_lr: float = 3e-4
-    # Polyak rate of the target critics (SAC's tau; here tau is DisCor's temperature alone)
-    target_update_rate: float = 0.005
-    init_alpha: float = 1.0
-    learn_alpha: bool = True
-    # None: the usual -|A| heuristic.
-    target_entropy: Optional[float] = None
-    log_std_min: float = -20.0
-    log_std_max: float = 2.0
-    # Multi-task envs: one learned entropy temperature per task (MT-SAC); false: one shared.
-    per_task_alpha: bool = True
-
-    @classmethod
-    def check(cls, a) -> None:
-        super().check(a)
-        require(a.log_std_min < a.log_std_max,
-                f"algo.log_std_min ({a.log_std_min}) must be < algo.log_std_max ({a.log_std_max})")
-
-
-@dataclass
-class DQNConfig(OnlineAlgoConfig):
-    """DQN with the Dopamine Nature-DQN defaults (an MLP for vector observations)."""
-    name: str = "dqn"
-    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
-    fusable: ClassVar[bool] = True
-    agent_class: ClassVar[str] = "discor_platform.agents.dqn.DQN"
-    batch_size: int = 32
-    hidden_sizes: List[int] = field(default_factory=lambda: [512])
-    # rmsprop: Dopamine's (TF1: centred, decay 0.95, eps 1e-5 inside the square root, mean
-    # square from 1; agents/rmsprop.py) | rmsprop_torch: torch's RMSprop (eps outside the
-    # root, mean square from 0), same decay and eps | adam
-    optimizer: DQNOptimizer = DQNOptimizer.rmsprop
-    lr: float = 2.5e-4            # the paper's "0.0025" is a typo for 0.00025
-    rms_decay: float = 0.95
-    rms_eps: float = 1e-5
-    adam_eps: float = 1.5e-4
-    huber: bool = True            # Huber (delta 1) loss; false: squared error
-    double: bool = False
-    # Hard copy of the target every this many gradient updates (Dopamine: 8000 agent
-    # steps at one update per 4 steps = 2000 updates).
-    target_update_period: int = 2000
-    eps_start: float = 1.0
-    eps_end: float = 0.01
-    eps_decay_steps: int = 250_000  # env steps after the warm-up
-    eval_eps: float = 0.001
-    # Entropy weight alpha > 0: soft (entropy-regularised) targets and a Boltzmann policy
-    # at this temperature; 0: greedy targets and an epsilon-greedy policy.
-    alpha: float = 0.0
-    # DisCor's next action a' in E_{a'~pi(.|s')} Delta_bar(s', a'), for its weights and its
-    # error target. The paper says two things: Algorithm 1 (generic ADP) writes
-    # argmax_a Q_{k-1}(s', a), the previous iterate, i.e. the target network (target);
-    # Algorithm 3 (deep RL) writes E_{a~pi(.|s')}, and App. H.1: "in a discrete action
-    # domain, the policy is just given by a greedy maximization of the online Q-network"
-    # (online). Greedy, or Boltzmann at alpha > 0, then summed over actions exactly.
-    error_next_action: ErrorNextAction = ErrorNextAction.online
-
-    @classmethod
-    def check(cls, a) -> None:
-        super().check(a)
-        for key in ("eps_start", "eps_end", "eval_eps"):
-            require(0.0 <= a[key] <= 1.0, f"algo.{key} must be in [0, 1], got {a[key]}")
-        require(a.eps_end <= a.eps_start, f"algo.eps_end ({a.eps_end}) must be <= algo.eps_start ({a.eps_start}): "
-                                          "epsilon decays from eps_start to eps_end")
-        require(a.eps_decay_steps >= 0, f"algo.eps_decay_steps must be >= 0, got {a.eps_decay_steps}")
-        require(0.0 <= a.rms_decay < 1.0, f"algo.rms_decay must be in [0, 1), got {a.rms_decay}")
-        for key in ("rms_eps", "adam_eps"):
-            require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
-        require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
-
-
-@dataclass
-class FQIConfig(AlgoConfig):
-    """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact;
-    trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
-    name: str = "fqi"
-    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
-    agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
-    mixed_precision: ClassVar[bool] = False       # computes in fp32
-    gamma: float = 0.95
-    hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
-    network: FQINetwork = FQINetwork.mlp  # mlp on the features | tabular (a linear layer on a one-hot of s)
-    lr: float = 5e-3              # kept across iterations, as is the optimiser's state
-    optimizer: FQIOptimizer = FQIOptimizer.adam  # adam | rmsprop (torch defaults besides lr)
-    huber: bool = False           # Huber (delta 1) projection loss; false: squared error (Fu et al.)
-    # Entropy weight alpha of the soft backup and of the Boltzmann policy (Q* uses the same).
-    alpha: float = 0.01
-    max_project_steps: int = 300
-    min_project_steps: int = 10
-    atol: float = 1e-8
-    rtol: float = 1e-5
-    # Fu et al.'s RtolStop never clears its flag: after the first relative-change stop every
-    # later fit takes 11 steps. True reproduces the original; false resets it per iteration.
-    legacy_rtol_latch: bool = True
-    weight_refresh_every: int = 5  # fit-dependent weights (per) are recomputed this often
-
-    @classmethod
-    def check(cls, a) -> None:
-        require(a.alpha >= 0, f"algo.alpha must be >= 0, got {a.alpha}")
-        require(a.max_project_steps >= 1, f"algo.max_project_steps must be >= 1, got {a.max_project_steps}")
-        require(0 <= a.min_project_steps <= a.max_project_steps,
-                f"algo.min_project_steps ({a.min_project_steps}) must be in [0, algo.max_project_steps "
-                f"({a.max_project_steps})]")
-        for key in ("atol", "rtol"):
-            require(a[key] >= 0, f"algo.{key} must be >= 0, got {a[key]}")
-        require(a.weight_refresh_every >= 1, f"algo.weight_refresh_every must be >= 1, got {a.weight_refresh_every}")
+INT64 = 2 ** 63
+MAX_THREADS = 1024      # torch takes a C int; far more threads than any node's cores only slow it
+WANDB_NAME_MAX = 128    # wandb refuses longer project and entity names
+WANDB_NAME_FORBIDDEN = "/\\#?%:"
 
 
 @dataclass
@@ -202,6 +48,13 @@ class EnvConfig:
     max_episode_steps: Optional[int] = None
     # Paper Fig. 15: train on r + N(0, std^2), evaluate and log the clean reward.
     reward_noise_std: float = 0.0
+
+    @classmethod
+    def check(cls, e) -> None:
+        require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
+        require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
+        require(e.max_episode_steps is None or e.max_episode_steps >= 1,
+                f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
 
 
 @dataclass
@@ -254,6 +107,13 @@ class TrainerConfig:
     mc_value_error: bool = True
     progress_bar: bool = True
 
+    @classmethod
+    def check(cls, t) -> None:
+        for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
+            require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
+        for key in ("warmup_steps", "updates_per_step"):
+            require(t[key] >= 0, f"trainer.{key} must be >= 0, got {t[key]}")
+
 
 @dataclass
 class LoggerConfig:
@@ -263,6 +123,21 @@ class LoggerConfig:
     wandb_project: str = "discor_platform"
     wandb_entity: Optional[str] = None
     wandb_mode: WandbMode = WandbMode.offline  # offline works without an account
+
+    @classmethod
+    def check(cls, lg) -> None:
+        """wandb refuses, at its first call, project and entity names it cannot hold: say so before training."""
+        if not lg.wandb:
+            return
+        for key in ("wandb_project", "wandb_entity"):
+            name = lg[key]
+            if name is None:
+                continue
+            bad = sorted(set(str(name)) & set(WANDB_NAME_FORBIDDEN))
+            require(0 < len(str(name)) <= WANDB_NAME_MAX and not bad,
+                    f"logger.{key} must be 1 to {WANDB_NAME_MAX} characters without any of "
+                    f"{' '.join(WANDB_NAME_FORBIDDEN)} (wandb's rule), got {len(str(name))} characters"
+                    f"{' with ' + ' '.join(bad) if bad else ''}")
 
 
 @dataclass
@@ -290,8 +165,16 @@ class RunConfig:
     trainer: TrainerConfig = MISSING
     logger: LoggerConfig = MISSING
 
-
-ALGO_SCHEMAS = {"sac": SACConfig, "dqn": DQNConfig, "fqi": FQIConfig}
+    @classmethod
+    def check(cls, cfg) -> None:
+        """Its own top-level keys (the nodes below check themselves)."""
+        require(0 <= cfg.threads <= MAX_THREADS,
+                f"threads must be in [0, {MAX_THREADS}] (0 = chosen from the cores and their load), got {cfg.threads}")
+        require(cfg.seed >= 0, f"seed must be >= 0 (numpy's generators take non-negative seeds), got {cfg.seed}")
+        count = isinstance(cfg.seeds, int) and not isinstance(cfg.seeds, bool)
+        last = cfg.seed + cfg.seeds - 1 if count else cfg.seed
+        require(last < INT64, f"seed={cfg.seed} with seeds={cfg.seeds} trains seed {last}, which does not fit a 64-bit "
+                              "integer (torch.manual_seed's range); choose a smaller seed")
 
 
 

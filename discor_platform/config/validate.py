@@ -9,13 +9,8 @@ from omegaconf.errors import OmegaConfBaseException
 
 from discor_platform.config.errors import ConfigError, require as _require, unknown_key
 from discor_platform.config.history import renamed_of
-from discor_platform.config.schema import ALGO_SCHEMAS, WEIGHTING_SCHEMAS, WeightingConfig
-
-
-INT64 = 2 ** 63
-MAX_THREADS = 1024      # torch takes a C int; far more threads than any node's cores only slow it
-WANDB_NAME_MAX = 128    # wandb refuses longer project and entity names
-WANDB_NAME_FORBIDDEN = "/\\#?%:"
+from discor_platform.config.schema import (INT64, ALGO_SCHEMAS, WEIGHTING_SCHEMAS, EnvConfig, LoggerConfig, RunConfig,
+                                           TrainerConfig, WeightingConfig)
 
 
 def check_known_keys(node: DictConfig, path: str = "") -> None:
@@ -71,61 +66,27 @@ def check_names(cfg: DictConfig) -> None:
 
 
 def check_ranges(cfg: DictConfig) -> None:
-    t, a, e = cfg.trainer, cfg.algo, cfg.env
+    """Each node's own ranges (its schema's ``check``), and the rules across nodes."""
+    a = cfg.algo
     caps = _schema(a)
     _require(cfg.precision == "fp32" or caps.mixed_precision,
              f"precision={cfg.precision} is for the {' and '.join(_algos('mixed_precision'))} agents; "
              f"algo={a.name} computes in fp32")
     _require(not cfg.compile or caps.compilable,
              f"compile=true is for the {' and '.join(_algos('compilable')).upper()} agents; algo={a.name} runs eager")
-    _require(0 <= cfg.threads <= MAX_THREADS,
-             f"threads must be in [0, {MAX_THREADS}] (0 = chosen from the cores and their load), got {cfg.threads}")
-    _require(cfg.seed >= 0, f"seed must be >= 0 (numpy's generators take non-negative seeds), got {cfg.seed}")
-    last = cfg.seed + cfg.seeds - 1 if isinstance(cfg.seeds, int) and not isinstance(cfg.seeds, bool) else cfg.seed
-    _require(last < INT64, f"seed={cfg.seed} with seeds={cfg.seeds} trains seed {last}, which does not fit a 64-bit "
-                           "integer (torch.manual_seed's range); choose a smaller seed")
-    for key in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every", "keep_checkpoints", "log_every"):
-        _require(t[key] >= 1, f"trainer.{key} must be >= 1, got {t[key]}")
-    for key in ("warmup_steps", "updates_per_step"):
-        _require(t[key] >= 0, f"trainer.{key} must be >= 0, got {t[key]}")
-    _require(len(a.hidden_sizes) >= 1 and all(h >= 1 for h in a.hidden_sizes),
-             f"algo.hidden_sizes must be a non-empty list of positive widths, got {list(a.hidden_sizes)}")
-    _require(0.0 <= a.gamma < 1.0, f"algo.gamma must be in [0, 1), got {a.gamma}")
-    if "target_update_rate" in a:
-        _require(0.0 < a.target_update_rate <= 1.0,
-                 f"algo.target_update_rate must be in (0, 1], got {a.target_update_rate}")
-    for key in ("actor_lr", "critic_lr", "alpha_lr", "init_alpha", "lr", "target_update_period"):
-        if key in a:
-            _require(a[key] > 0, f"algo.{key} must be > 0, got {a[key]}")
+    RunConfig.check(cfg)
+    TrainerConfig.check(cfg.trainer)
     caps.check(a)
-    _schema(a.weighting).check(a.weighting, t.source)  # each class checks its own keys (config/*schema.py)
-    _require(e.num_envs >= 1, f"env.num_envs must be >= 1, got {e.num_envs}")
-    _require(e.reward_noise_std >= 0, f"env.reward_noise_std must be >= 0, got {e.reward_noise_std}")
-    _require(e.max_episode_steps is None or e.max_episode_steps >= 1,
-             f"env.max_episode_steps must be >= 1 or null, got {e.max_episode_steps}")
-    check_logger(cfg.logger)
-
-
-def check_logger(lg) -> None:
-    """wandb refuses, at its first call, project and entity names it cannot hold: say so before training."""
-    if not lg.wandb:
-        return
-    for key in ("wandb_project", "wandb_entity"):
-        name = lg[key]
-        if name is None:
-            continue
-        bad = sorted(set(str(name)) & set(WANDB_NAME_FORBIDDEN))
-        _require(0 < len(str(name)) <= WANDB_NAME_MAX and not bad,
-                 f"logger.{key} must be 1 to {WANDB_NAME_MAX} characters without any of "
-                 f"{' '.join(WANDB_NAME_FORBIDDEN)} (wandb's rule), got {len(str(name))} characters"
-                 f"{' with ' + ' '.join(bad) if bad else ''}")
+    _schema(a.weighting).check(a.weighting, cfg.trainer.source)  # the keys one mode alone reads, too
+    EnvConfig.check(cfg.env)
+    LoggerConfig.check(cfg.logger)
 
 
 def _algos(capability: str):
     return [name for name, c in ALGO_SCHEMAS.items() if getattr(c, capability)]
 
 
-# What each algorithm and distribution supports is said beside its schema (config/schema.py's
+# What each algorithm and distribution supports is said beside its schema (config/*_schema.py's
 # ClassVars); these lists are read from there.
 EXACT_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("exact",))
 SAMPLED_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("online",))
