@@ -82,7 +82,8 @@ def _flags_first(argv, overrides):
 
 
 def main() -> None:
-    from discor_platform.config.precheck import precheck, print_help
+    from discor_platform.config.groups import print_help
+    from discor_platform.config.precheck import precheck
     from discor_platform.config.schema import register
     from discor_platform.config.errors import ConfigError
     from discor_platform.rundir import register_resolver

@@ -9,7 +9,7 @@ from hydra import compose, initialize_config_dir
 
 from conftest import TINY, cli, run_dirs
 from discor_platform.__main__ import config_dir
-from discor_platform.config.precheck import group_options, is_user_group, user_groups
+from discor_platform.config.groups import group_options, is_user_group, user_groups
 from discor_platform.config.schema import register
 from discor_platform.config.validate import EXACT_ONLY_WEIGHTINGS, SAMPLED_ONLY_WEIGHTINGS, validate
 from discor_platform.tabular import MDP_NAMES

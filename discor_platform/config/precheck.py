@@ -11,7 +11,7 @@ import re
 import sys
 from collections import OrderedDict
 from pathlib import Path
-from typing import Iterable, List
+from typing import List
 
 import numpy as np
 
@@ -24,44 +24,13 @@ from omegaconf import OmegaConf, open_dict, read_write
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException, ValidationError
 
 from discor_platform.config.errors import ConfigError, suggest, unknown_key
+from discor_platform.config.groups import search_paths, group_options, is_user_group
 from discor_platform.config.history import renamed_of
 from discor_platform.config.memory import check_memory
+from discor_platform.config.slurm_check import check_slurm_devices, is_slurm, slurm_launcher_chosen
 from discor_platform.config.validate import validate
 from discor_platform.device import check_in_job
 from discor_platform.envs import check_action_space
-
-
-def _is_user_group(group: str) -> bool:
-    # protocol/: settings the tree applies itself (the tabular suite's, smoke's replay), not a user choice.
-    return not group.startswith("hydra") and group.split("/")[0] != "protocol"
-
-
-def user_groups() -> List[str]:
-    return [g for g in GlobalHydra.instance().hydra.list_all_config_groups() if _is_user_group(g)]
-
-
-def is_user_group(key: str) -> bool:
-    """``user_groups()`` membership by one look-up (listing every group costs ~0.4 s a command)."""
-    return _is_user_group(key) and GlobalHydra.instance().config_loader().repository.group_exists(key)
-
-
-def group_options(group: str, search: Iterable[str] = ()) -> List[str]:
-    """A group's options in our tree, plus those under ``search`` (hydra.searchpath's file:// folders)."""
-    opts = set(GlobalHydra.instance().config_loader().get_group_options(group))
-    for root in search:
-        folder = Path(root[len("file://"):] if root.startswith("file://") else root) / group
-        if folder.is_dir():
-            opts.update(p.stem for p in folder.glob("*.yaml"))
-    return sorted(o for o in opts if not o.endswith("_schema"))
-
-
-def _search_paths(overrides: List[str]) -> List[str]:
-    """The folders a user adds with hydra.searchpath=[...] (Hydra composes from them too)."""
-    found = [o for o in overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
-    if not found:
-        return []
-    value = OverridesParser.create().parse_overrides(found[-1:])[0].value()
-    return [str(v) for v in (value if isinstance(value, list) else [value])]
 
 
 def _one_line(err: Exception) -> str:
@@ -226,7 +195,7 @@ def _check_hydra_overrides(overrides: List[str], config_dir: str) -> None:
         if key in HYDRA_GROUPS:
             _require_options(key, value.split(","), group_options(key), null_ok=False)
         if key == "hydra/launcher":
-            if (_is_slurm(value, config_dir)
+            if (is_slurm(value, config_dir)
                     and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None):
                 raise ConfigError(f"hydra/launcher={value} needs the slurm extra, which is not installed: "
                                   'pip install -e ".[slurm]"')
@@ -261,14 +230,14 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> i
     hydra_overrides = [o for o in overrides if o.lstrip("+~").startswith("hydra")]
     task_overrides = [o for o in overrides if o not in hydra_overrides]
     searchpath = [o for o in hydra_overrides if o.lstrip("+~").startswith("hydra.searchpath=")]
-    slurm = _slurm_launcher(hydra_overrides, config_dir)
+    slurm = slurm_launcher_chosen(hydra_overrides, config_dir)
     with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
         _check_hydra_overrides(hydra_overrides, config_dir)
         try:
             parsed = _parser().parse_overrides(task_overrides)
         except OverrideParseException as err:
             raise ConfigError(f"cannot parse overrides: {str(err).splitlines()[0]}") from None
-        _check_groups(parsed, _search_paths(searchpath))
+        _check_groups(parsed, search_paths(searchpath))
         mode = [o for o in overrides if o.lstrip("+~").startswith(("hydra.mode=", "hydra.sweeper."))]
         # The preset's own sweep (hydra.sweeper.params) joins the command line's in a multirun,
         # read as Hydra reads it: from the configuration composed without the swept overrides.
@@ -310,38 +279,6 @@ def precheck(overrides: List[str], config_dir: str, multirun: bool = False) -> i
         return len(jobs) if multirun and counted else 0
 
 
-def _is_slurm(launcher_option: str, config_dir: str) -> bool:
-    """hydra/launcher=slurm, or a site's copy of it (conf/hydra/launcher/<name>.yaml on discor_slurm)."""
-    launcher = Path(config_dir) / "hydra" / "launcher" / f"{launcher_option}.yaml"
-    return launcher_option == "slurm" or (launcher.is_file() and "discor_slurm" in launcher.read_text())
-
-
-def _slurm_launcher(overrides: List[str], config_dir: str) -> bool:
-    chosen = [o.lstrip("+~").partition("=")[2] for o in overrides if o.lstrip("+~").startswith("hydra/launcher=")]
-    return bool(chosen) and _is_slurm(chosen[-1], config_dir)
-
-
-def requested_gpus(launcher) -> int:
-    """GPUs per job that a submitit SLURM launcher's settings ask for (gpus_per_node, gpus_per_task, a gres)."""
-    extra = launcher.get("additional_parameters") or {}
-    gres = str(extra.get("gres", ""))
-    from_gres = int(gres.rsplit(":", 1)[-1]) if "gpu" in gres and gres.rsplit(":", 1)[-1].isdigit() else \
-        (1 if "gpu" in gres else 0)
-    return max(int(launcher.get("gpus_per_node") or 0), int(launcher.get("gpus_per_task") or 0), from_gres)
-
-
-def check_slurm_devices(devices, launcher) -> None:
-    """CUDA is checked in each job (a login node may have no GPU); here, whether the jobs get one."""
-    if requested_gpus(launcher) > 0:
-        return
-    if "cuda" in devices:
-        raise ConfigError("device=cuda but the SLURM jobs ask for no GPU (hydra.launcher.gpus_per_node=0); "
-                          "set hydra.launcher.gpus_per_node=1, or device=cpu")
-    if "auto" in devices:
-        print("discor_platform: device=auto with hydra.launcher.gpus_per_node=0: the jobs get no GPU and train on "
-              "the CPU (hydra.launcher.gpus_per_node=1 for a GPU)", file=sys.stderr)
-
-
 def _check_seed_sweep(lists) -> None:
     """A list seeds=[...] names every seed its job trains, so a swept seed (on the command
     line, or in a preset's hydra.sweeper.params) would train each list once per seed value."""
@@ -350,31 +287,3 @@ def _check_seed_sweep(lists) -> None:
         values = ",".join(o.split("=", 1)[1] for o in swept)
         raise ConfigError(f"seed is swept ({values}) while seeds= lists the seeds each job trains, so every list "
                           f"would run once per seed; fix seed to one value (e.g. seed={values.split(',')[0]})")
-
-
-def print_help(config_dir: str) -> None:
-    with initialize_config_dir(config_dir=config_dir, version_base="1.3"):
-        lines = [
-            "discor_platform: SAC/DQN with uniform, PER or DisCor training distributions.",
-            "",
-            "Usage: python -m discor_platform [-m] [group=option ...] [key=value ...]",
-            "  e.g. python -m discor_platform env=hammer algo=sac seed=3",
-            "       python -m discor_platform -m env=pendulum seed=0,1,2      (a local sweep)",
-            "       python -m discor_platform experiment=quickstart",
-            "       python -m discor_platform env=halfcheetah algo=discor_sac seeds=4  (seeds 0-3 in one process)",
-            "",
-            "Config groups (group=option; debug and variant are appended with +, e.g. +debug=smoke):",
-        ]
-        for g in sorted(user_groups()):
-            lines.append(f"  {g}: {', '.join(group_options(g))}")
-        lines += [
-            "",
-            "Common keys: seed, seeds (K, or a list: trained together, SAC and DQN agents), device (cpu|cuda|auto),",
-            "  precision (fp32|bf16), threads, trainer.total_steps, trainer.warmup_steps,",
-            "  trainer.eval_every, trainer.eval_episodes, trainer.checkpoint_every, trainer.updates_per_step,",
-            "  algo.batch_size, algo.hidden_sizes=[256,256], env.num_envs, env.reward_noise_std, env.task.",
-            "Show the composed config: --cfg job.  Hydra's own flags: --hydra-help.",
-            "Runs are written to results/runs/<experiment>/<env>/<algo>[-<hash of other overrides>]/seed<n>;",
-            "re-running the same command resumes a killed run and does nothing for a finished one.",
-        ]
-        print("\n".join(lines))
