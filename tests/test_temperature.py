@@ -11,7 +11,7 @@ from discor_platform.config.errors import ConfigError
 from discor_platform.config.schema import WEIGHTING_SCHEMAS
 from discor_platform.tabular import build_mdp
 from discor_platform.weighting import temperature
-from discor_platform.weighting.tabular_sampled import TabularSampled
+from discor_platform.weighting.tabular_sampled import OracleSampled
 
 
 def test_moving_average_by_hand_for_floats_and_per_critic_tensors():
@@ -32,7 +32,7 @@ def _sampled_oracle(mdp, Q, **kw):
                              action=np.array([1, 1, 0, 1]))
     agent = SimpleNamespace(target_version=0, temperature=0.1, gamma=0.95,
                             q_table=lambda features, target: Q)
-    w = TabularSampled(cfg, agent, mdp, replay, "cpu")
+    w = OracleSampled(cfg, agent, mdp, replay, "cpu")
     w.on_add(np.arange(4))
     return w, agent
 

@@ -147,7 +147,7 @@ class DisCorOracleConfig(DisCorConfig):
     Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
     name: str = "discor_oracle"
     needs_model: ClassVar[bool] = True
-    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.OracleSampled"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactOracle"
     on_device: ClassVar[bool] = False
     fusable: ClassVar[bool] = False
@@ -163,7 +163,7 @@ class OnPolicyConfig(WeightingConfig):
     over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
     name: str = "onpolicy"
     needs_model: ClassVar[bool] = True
-    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.OnPolicySampled"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.OnPolicy"
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
 
@@ -178,7 +178,7 @@ class UniformSAConfig(WeightingConfig):
     distribution). In exact mode Unif(s, a) is ``uniform``."""
     name: str = "uniform_sa"
     needs_model: ClassVar[bool] = True
-    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.TabularSampled"
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.UniformSASampled"
 
 
 @dataclass

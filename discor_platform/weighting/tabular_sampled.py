@@ -43,6 +43,10 @@ class StateIndex:
 
 
 class TabularSampled:
+    """What the three share: the buffer's state-action counts mu, uniform draws, and (Q_k, pi_k,
+    d^{pi_k}) from the agent's target network. Each subclass is one distribution's weights."""
+    visitation = False  # its weights need d^{pi_k} (a T-step rollout per target copy)
+
     @classmethod
     def build(cls, cfg, *, agent, mdp, replay, device, **parts):
         return cls(cfg, agent, mdp, replay, device)
@@ -54,8 +58,7 @@ class TabularSampled:
         self.counts = np.zeros(S * A, np.int64)                 # N(s, a) in the buffer
         self.slot_sa = np.full(replay.capacity, -1, np.int64)   # which (s, a) each slot holds
         self._version, self._cache = None, None
-        self.tau = float(getattr(cfg, "tau_init", 1.0))  # the temperature of the next weights
-        self.logged_tau = self.tau
+        self.tau = 1.0  # the oracle's temperature (kept by all: one checkpoint format)
 
     def on_add(self, idx: np.ndarray) -> None:
         old = self.slot_sa[idx]
@@ -73,7 +76,7 @@ class TabularSampled:
         if version != self._version:
             Q = self.agent.q_table(self.mdp.features, target=True)
             pi = boltzmann(Q, self.agent.temperature)
-            d = visitation(self.mdp, pi).ravel() if self.cfg.name == "onpolicy" else None
+            d = visitation(self.mdp, pi).ravel() if self.visitation else None
             self._version, self._cache = version, (Q, pi, d)
         return self._cache
 
@@ -83,14 +86,44 @@ class TabularSampled:
     def _normalised(self, w: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(w / w.sum(), dtype=torch.float32, device=self.device)
 
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        return {}
+
+    def state_dict(self) -> dict:
+        return {"counts": torch.from_numpy(self.counts.copy()), "slot_sa": torch.from_numpy(self.slot_sa.copy()),
+                "tau": self.tau}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.counts, self.slot_sa = state["counts"].numpy().copy(), state["slot_sa"].numpy().copy()
+        self.tau, self._version, self._cache = float(state["tau"]), None, None
+
+
+class UniformSASampled(TabularSampled):
+    """uniform_sa: Unif(s, a), w_i proportional to 1 / mu(s_i, a_i)."""
+
     def weights(self, idx, batch, agent) -> torch.Tensor:
-        name = self.cfg.name
-        if name == "uniform_sa":
-            return self._normalised(1.0 / (self._mu(idx) + MU_EPS))
-        Q, pi, d = self._tables()
-        if name == "onpolicy":
-            return self._normalised(d[self.slot_sa[idx]] / (self._mu(idx) + MU_EPS))
-        # discor_oracle
+        return self._normalised(1.0 / (self._mu(idx) + MU_EPS))
+
+
+class OnPolicySampled(TabularSampled):
+    """onpolicy: w_i proportional to d^{pi_k}(s_i, a_i) / mu(s_i, a_i)."""
+    visitation = True
+
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        d = self._tables()[2]
+        return self._normalised(d[self.slot_sa[idx]] / (self._mu(idx) + MU_EPS))
+
+
+class OracleSampled(TabularSampled):
+    """discor_oracle: DisCor's weights with the true error |Q_k - Q*| for Delta_bar."""
+
+    def __init__(self, cfg, agent, mdp, replay, device):
+        super().__init__(cfg, agent, mdp, replay, device)
+        self.tau = float(cfg.tau_init)  # the temperature of the next weights
+        self.logged_tau = self.tau
+
+    def weights(self, idx, batch, agent) -> torch.Tensor:
+        Q, pi, _ = self._tables()
         error = np.abs(Q - self.mdp.q_star(agent.gamma, agent.temperature))
         next_states = self.states(batch["next_obs"].cpu().numpy())
         bootstrap = ((1.0 - batch["terminated"]) * batch["discount"]).cpu().numpy()
@@ -106,12 +139,4 @@ class TabularSampled:
         return weights
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
-        return {"discor_tau1": torch.tensor(self.logged_tau)} if self.cfg.name == "discor_oracle" else {}
-
-    def state_dict(self) -> dict:
-        return {"counts": torch.from_numpy(self.counts.copy()), "slot_sa": torch.from_numpy(self.slot_sa.copy()),
-                "tau": self.tau}
-
-    def load_state_dict(self, state: dict) -> None:
-        self.counts, self.slot_sa = state["counts"].numpy().copy(), state["slot_sa"].numpy().copy()
-        self.tau, self._version, self._cache = float(state["tau"]), None, None
+        return {"discor_tau1": torch.tensor(self.logged_tau)}
