@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Are two commits' results the same bytes? Runs the quickstart (9 runs), a seeds=2 DisCor-SAC run,
-# a tabular exact-mode DisCor run and a Pong DisCor-DQN smoke run at each commit (a git worktree
+# a tabular exact-mode DisCor run, the three sampled-mode tabular distributions (onpolicy,
+# uniform_sa, discor_oracle) and a Pong DisCor-DQN smoke run at each commit (a git worktree
 # each, one after the other; one torch thread each, as the thread governor would pick another count
 # on a loaded machine and change the last bits of a sum), then compares every eval.csv by path.
 #   bash benchmarks/bit_identity.sh <old-commit> [<new-commit>, default HEAD]
@@ -20,6 +21,10 @@ for c in "$old" "$new"; do
      trainer.eval_every=1000 trainer.progress_bar=false threads=1 hydra.run.dir="$out/fused" >/dev/null &&
    "$PY" -m discor_platform env=grid16randomobs algo=fqi trainer=exact algo/weighting=discor trainer.total_steps=30 \
      trainer.progress_bar=false threads=1 hydra.run.dir="$out/exact" >/dev/null &&
+   for w in onpolicy uniform_sa discor_oracle; do
+     "$PY" -m discor_platform env=grid16randomobs algo=dqn algo/weighting=$w trainer.total_steps=640 \
+       trainer.progress_bar=false threads=1 hydra.run.dir="$out/sampled_$w" >/dev/null || exit 1
+   done &&
    "$PY" -m discor_platform experiment=smoke env=pong algo=discor_dqn trainer.progress_bar=false threads=1 \
      hydra.run.dir="$out/pong" >/dev/null)
   git worktree remove --force "$tree"
