@@ -40,8 +40,7 @@ def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
     eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)  # noqa: E731
     evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
                                  cfg.env.mc_eval_episodes, eval_env, cfg.seed,
-                                 getattr(weighting, "error_estimate", None),
-                                 getattr(weighting, "weights_tv_oracle", None))
+                                 weighting.error_estimate, weighting.weights_tv_oracle)
     checkpointer, eval_log, train_log, sinks = outputs()
     loop = ExactFQI(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
                     np.random.default_rng([cfg.seed, 0xDA7A]), sinks, device)

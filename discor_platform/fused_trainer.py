@@ -141,7 +141,7 @@ class FusedTrainer:
             info = self.agent.update(batch, weights)
             if self.weighting is not None:
                 info.update(self.weighting.observe(None, batch, info, self.agent))
-            if not getattr(lanes[0].weighting, "equal_weights", False):
+            if not lanes[0].weighting.equal_weights:
                 info.update(weight_stats(weights, info["td_error"]))  # every seed's in one pass
             for k, t in enumerate(lanes):
                 info_k = _seed(info, k)

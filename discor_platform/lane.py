@@ -174,14 +174,14 @@ def _outputs(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, wandb
 def _error_probes(weighting, mdp):
     """(error_table, weights_tv) for the tabular evaluator in sampled mode: DisCor's Delta as
     a table over the MDP (its error network), else None."""
-    if hasattr(weighting, "error_table"):
+    if weighting.error_table is not None:
         return (lambda: weighting.error_table(mdp.features)), None
     return None, None
 
 
 def _mc_probe(agent, weighting, device):
     """Q (and DisCor's Delta) at the (s, a) of the Monte-Carlo check's own episodes."""
-    error_values = getattr(weighting, "error_values", None)
+    error_values = weighting.error_values
 
     def probe(obs: np.ndarray, actions: np.ndarray):
         obs_t = torch.as_tensor(obs if obs.dtype == np.uint8 else obs.astype(np.float32), device=device)

@@ -127,7 +127,7 @@ class Loop:
     def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor | None) -> None:
         """Keep an update's scalar metrics (and the weights' statistics) for the next log row;
         ``weights`` None: the statistics are in ``info`` already (fused_trainer.py)."""
-        if getattr(self.weighting, "equal_weights", False):
+        if self.weighting.equal_weights:
             info.update(self._equal_weight_stats)
         elif weights is not None:
             info.update(weight_stats(weights, info["td_error"]))

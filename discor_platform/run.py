@@ -148,7 +148,7 @@ def _fuse(trainers) -> FusedTrainer:
     agents = [t.agent for t in trainers]
     agent = type(agents[0]).fuse(agents)
     weightings = [t.weighting for t in trainers]
-    fuse = getattr(type(weightings[0]), "fuse", None)
+    fuse = type(weightings[0]).fuse
     weighting = fuse(weightings, agent) if fuse else None
     if isinstance(trainers[0].replay, DeviceReplay):
         staging.share([t.replay for t in trainers])  # one copy per env step for all seeds

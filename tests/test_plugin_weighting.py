@@ -73,3 +73,52 @@ def test_the_plugin_class_says_what_it_supports(tmp_path):
     assert neg.returncode == 2 and "Traceback" not in neg.stderr
     assert neg.stderr.strip().splitlines()[-1].endswith("algo.weighting.strength must be >= 0, got -1")
     assert not (tmp_path / "results").exists()  # refused before anything was written
+
+
+# ---- exact mode: a distribution over every (s, a), from outside the package ----------------
+EXACT_TOY = '''
+import torch
+
+from discor_platform.weighting.exact import ExactWeighting
+
+
+class FirstHalf(ExactWeighting):
+    """Twice the weight on the first half of the (s, a) rows."""
+
+    def distribution(self, target):
+        w = torch.ones(target.numel(), device=self.device)
+        w[: target.numel() // 2] = 2.0
+        return w / w.sum()
+'''
+
+EXACT_YAML = """_target_: toy_exact.FirstHalf
+name: first_half
+"""
+
+EXACT = ["env=cliffwalk", "algo=fqi", "trainer=exact", "trainer.total_steps=3", "trainer.eval_every=3",
+         "trainer.progress_bar=false", "threads=1"]
+
+
+def test_an_exact_mode_weighting_from_one_file_and_one_yaml_trains_through_the_cli(tmp_path):
+    args, env = plugin(tmp_path, "toy_exact", EXACT_TOY, "algo/weighting", "first_half", EXACT_YAML)
+    work = tmp_path / "work"
+    work.mkdir()
+    cli(EXACT + args, work, env=env)
+    (run,) = run_dirs(work)
+    train = pd.read_csv(run / "train.csv")
+    # ESS of weights 2:1 over two halves, (sum w)^2 / (N sum w^2) = 9 / (2 * 5) = 0.9, computed from the toy's
+    assert abs(train["weight_ess"].iloc[-1] - 0.9) < 1e-3, train["weight_ess"].tolist()
+    assert (run / "eval.csv").exists()
+
+
+def test_a_plugin_runs_only_in_the_mode_its_class_is_for(tmp_path):
+    online, env = _plugin(tmp_path)  # an online (sampled-mode) distribution, asked for exact mode
+    proc = cli(EXACT + online, tmp_path, env=env, check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].endswith("algo/weighting=reward_weighted is sampled mode only; "
+                                                         "exact mode's Unif(s, a) is algo/weighting=uniform")
+    stranger = cli(EXACT + online + ["algo.weighting._target_=collections.OrderedDict"], tmp_path, env=env,
+                   check=False)
+    assert stranger.returncode == 2 and "Traceback" not in stranger.stderr
+    assert "algo.weighting._target_='collections.OrderedDict' is not a training distribution" in stranger.stderr
+    assert not (tmp_path / "results").exists()

@@ -10,7 +10,7 @@ from omegaconf.errors import OmegaConfBaseException
 from discor_platform.config.errors import ConfigError, require as _require, unknown_key
 from discor_platform.config.history import renamed_of
 from discor_platform.config.schema import (INT64, ALGO_SCHEMAS, WEIGHTING_SCHEMAS, EnvConfig, LoggerConfig, RunConfig,
-                                           TrainerConfig, WeightingConfig)
+                                           TrainerConfig)
 
 
 def check_known_keys(node: DictConfig, path: str = "") -> None:
@@ -97,11 +97,15 @@ FUSED_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.fusable)
 def _schema(node):
     """The class that says what a composed node supports: its structured-config class (its
     yaml names it), or for a training distribution from outside the package the class its
-    yaml's ``_target_`` names, whose ClassVars default to WeightingConfig's."""
+    yaml's ``_target_`` names, which derives from one of the package's (weighting/base.py's
+    Weighting or weighting/exact.py's ExactWeighting) and so has their ClassVars and ``check``."""
     target = node.get("_target_") if OmegaConf.is_dict(node) else None
     if target is None:
         return OmegaConf.get_type(node)
     from hydra.utils import get_class
+
+    from discor_platform.weighting.base import Weighting
+    from discor_platform.weighting.exact import ExactWeighting
 
     try:
         cls = get_class(str(target))
@@ -109,18 +113,11 @@ def _schema(node):
         raise ConfigError(f"algo.weighting._target_={target!r} cannot be imported ({type(err).__name__}: "
                           f"{str(err).splitlines()[0] if str(err) else 'no message'}); give module.Class "
                           "on the Python path") from None
-    return _Capabilities(cls)
-
-
-class _Capabilities:
-    """A plug-in weighting class's ClassVars (needs_model, sources, on_device, fusable), else
-    WeightingConfig's defaults."""
-
-    def __init__(self, cls):
-        self.cls = cls
-
-    def __getattr__(self, name):
-        return getattr(self.cls, name, getattr(WeightingConfig, name))
+    _require(isinstance(cls, type) and issubclass(cls, (Weighting, ExactWeighting)),
+             f"algo.weighting._target_={target!r} is not a training distribution: derive it from "
+             "discor_platform.weighting.base.Weighting (sampled mode, the online loop) or "
+             "discor_platform.weighting.exact.ExactWeighting (exact mode)")
+    return cls
 
 
 def check_sources(cfg: DictConfig) -> None:

@@ -17,19 +17,26 @@ import torch
 from omegaconf import OmegaConf
 
 
-def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
-    """The online loop's distribution; ``mdp``: the exact model of a tabular env (None
-    elsewhere). Exact-mode FQI's are weighting/exact.py's. A distribution from outside the
-    package is one Python file and one yaml under algo/weighting/ whose ``_target_`` names its
-    class (Hydra's convention), built as cls(cfg, agent=, replay=, total_steps=, device=, mdp=);
-    its ClassVars say what it supports (config/weighting_schema.py's, which are its defaults).
-    The package's own are named by their schema's ``online_class`` and built by its ``build``."""
+def implementation(cfg, source: str):
+    """The class that implements the distribution ``cfg`` under trainer.source ``source``: the
+    class its yaml's ``_target_`` names (a distribution from outside the package, Hydra's
+    convention), else the one its schema names (``online_class`` / ``exact_class``)."""
     from hydra.utils import get_class
 
-    parts = dict(agent=agent, replay=replay, total_steps=total_steps, device=device, mdp=mdp)
-    if cfg.get("_target_") is not None:
-        return get_class(cfg._target_)(cfg, **parts)
-    return get_class(OmegaConf.get_type(cfg).online_class).build(cfg, **parts)
+    target = cfg.get("_target_")
+    if target is None:
+        schema = OmegaConf.get_type(cfg)
+        target = schema.online_class if source == "online" else schema.exact_class
+    return get_class(str(target))
+
+
+def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
+    """The online loop's distribution, built by its class's ``build`` (weighting/base.py's
+    ``Weighting``, whose defaults a distribution from outside the package inherits: one Python
+    file and one yaml under algo/weighting/). ``mdp``: the exact model of a tabular env (None
+    elsewhere). Exact-mode FQI's are weighting/exact.py's."""
+    return implementation(cfg, "online").build(cfg, agent=agent, replay=replay, total_steps=total_steps,
+                                               device=device, mdp=mdp)
 
 
 @torch.no_grad()

@@ -26,6 +26,7 @@ import torch.nn.functional as F
 from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_
 from discor_platform.weighting import temperature
+from discor_platform.weighting.base import Weighting
 
 
 def _compute(agent):
@@ -36,7 +37,7 @@ def _compute(agent):
 _OUTPUT = {"linear": lambda x: x, "softplus": F.softplus, "relu": F.relu}
 
 
-class DisCor(fused.Fusable):
+class DisCor(fused.Fusable, Weighting):
     def __init__(self, cfg, agent, device: torch.device):
         self.cfg = cfg
         self.error_model = agent.make_error_model().to(device)

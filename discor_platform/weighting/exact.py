@@ -33,7 +33,7 @@ import torch
 
 from discor_platform.evaluation.error_tracking import total_variation
 from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
-from discor_platform.weighting import temperature
+from discor_platform.weighting import implementation, temperature
 
 
 def _normalised(w: np.ndarray, device) -> torch.Tensor:
@@ -46,11 +46,23 @@ def _normalised(w: np.ndarray, device) -> torch.Tensor:
 class ExactWeighting:
     """Weights over the whole table; subclasses choose them. Stateless and learning nothing
     from the fit unless a subclass says otherwise."""
+    # What a distribution from outside the package supports (config/validate.py reads these;
+    # the package's own say theirs on their schema, config/weighting_schema.py)
+    sources = ("exact",)   # trainer.source it runs under: exact-mode FQI
+    needs_model = False
+    on_device = False
+    fusable = False
     equal_weights = False  # the weights vary over (s, a): the loop computes their statistics
     refit = None           # weights that do not depend on the fit in progress
+    error_estimate = None  # () -> its estimate of |Q_k - Q*| over (s, a), for the evaluator (DisCor)
+    weights_tv_oracle = None  # () -> TV between its weights and the oracle's (DisCor)
 
     def __init__(self, cfg, agent, mdp, device):
         self.cfg, self.agent, self.mdp, self.device = cfg, agent, mdp, device
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        """Its own keys' ranges: ConfigError in one line (config/validate.py calls it before any compute)."""
 
     @classmethod
     def build(cls, cfg, agent, mdp, device):
@@ -144,8 +156,8 @@ class ExactDisCor(ExactWeighting):
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
         self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
         # Delta_0: Algorithm 1's zero, the true initial error (a diagnostic) or its Q*-free
-        # bound (old configs lack the key); the oracle reads the true error throughout
-        start = "zero" if self.oracle else str(getattr(cfg, "delta_init", "zero"))
+        # bound; the oracle reads the true error throughout
+        start = "zero" if self.oracle else str(cfg.delta_init)
         self.delta = {"zero": lambda: np.zeros_like(self._base), "true_error": self._true_error,
                       "reward_bound": self._error_bound}[start]()
 
@@ -223,8 +235,6 @@ def _mixture_cfg():
 
 
 def make_exact_weighting(cfg, agent, mdp, device):
-    """The distribution its schema names (``exact_class``), built by its ``build``."""
-    from hydra.utils import get_class
-    from omegaconf import OmegaConf
-
-    return get_class(OmegaConf.get_type(cfg).exact_class).build(cfg, agent, mdp, device)
+    """The distribution its schema (or, from outside the package, its yaml's ``_target_``) names,
+    built by its ``build``."""
+    return implementation(cfg, "exact").build(cfg, agent, mdp, device)

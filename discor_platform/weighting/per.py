@@ -8,10 +8,11 @@ from typing import Dict
 import numpy as np
 import torch
 
+from discor_platform.weighting.base import Weighting
 from discor_platform.weighting.sum_tree import SumTree
 
 
-class PER:
+class PER(Weighting):
     def __init__(self, cfg, capacity: int, total_steps: int):
         self.alpha, self.beta0, self.eps = float(cfg.alpha), float(cfg.beta0), float(cfg.eps)
         self.anneal = bool(cfg.anneal_beta)

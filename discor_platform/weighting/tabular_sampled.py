@@ -23,6 +23,7 @@ import torch
 from discor_platform.config.errors import ConfigError
 from discor_platform.tabular.mdp import boltzmann, visitation
 from discor_platform.weighting import temperature
+from discor_platform.weighting.base import Weighting
 
 MU_EPS = 1e-6
 
@@ -42,7 +43,7 @@ class StateIndex:
         return np.fromiter((self.index[r.tobytes()] for r in rows), np.int64, len(rows))
 
 
-class TabularSampled:
+class TabularSampled(Weighting):
     """What the three share: the buffer's state-action counts mu, uniform draws, and (Q_k, pi_k,
     d^{pi_k}) from the agent's target network. Each subclass is one distribution's weights."""
     visitation = False  # its weights need d^{pi_k} (a T-step rollout per target copy)

@@ -1,0 +1,48 @@
+"""What every online training distribution is (the protocol of weighting/__init__.py), with its
+defaults: a distribution from outside the package derives from ``Weighting`` (or from one of
+ours, e.g. ``Uniform``) and is built, like ours, by its ``build``. Exact mode's are
+weighting/exact.py's ``ExactWeighting``."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import torch
+
+
+class Weighting:
+    # What a distribution from outside the package supports (config/validate.py reads these;
+    # the package's own say theirs on their schema, config/weighting_schema.py)
+    sources = ("online",)   # trainer.source it runs under: the online loop (sampled mode)
+    needs_model = False     # it reads a tabular MDP's exact model
+    on_device = False       # replay/device.py can sample it on the learner's device
+    fusable = False         # seeds= can train it for several seeds in one process
+    # What the loop reads of every distribution
+    equal_weights = False   # all weights 1/B: the loop logs equal weights' statistics, uncomputed
+    fuse = None             # classmethod(singles, agent) fusing K seeds' (agents/fused.py), or None
+    error_values = None     # (obs, action) -> Delta(s, a): the Monte-Carlo check's error column
+    error_table = None      # features -> Delta over a tabular MDP's (s, a), for its evaluator
+
+    @classmethod
+    def check(cls, w, source: str) -> None:
+        """Its own keys' ranges: ConfigError in one line (config/validate.py calls it before any compute)."""
+
+    @classmethod
+    def build(cls, cfg, **parts) -> "Weighting":
+        """``parts``: agent, replay, total_steps, device, mdp (None off the tabular MDPs)."""
+        return cls(cfg, **parts)
+
+    def on_add(self, idx: np.ndarray) -> None:
+        pass
+
+    def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
+        return replay.sample_uniform(rng, batch_size)
+
+    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+        return {}
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        pass
