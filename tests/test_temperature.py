@@ -111,3 +111,22 @@ def test_exact_temperature_resumes_exactly_from_a_checkpointed_state(name):
         np.testing.assert_array_equal(weights, full[k][0])
         assert tau == full[k][1]
     assert full[4][1] != 10.0  # tau moved
+
+
+@pytest.mark.parametrize("fixed,rule,for_weights,after", [
+    (False, "moving_average", 10.0, 10.0 + 0.1 * (2.0 - 10.0)),  # the paper's rule: tau moves after the weights
+    (False, "mean_exponent", 3.0 + 1e-6, 10.0),                   # tau is the exponent's mean, and stays
+    (True, "moving_average", 10.0, 10.0),                         # fixed_tau: tau_init throughout
+])
+def test_one_temperature_rule_for_every_mode_by_hand(fixed, rule, for_weights, after):
+    from discor_platform.weighting.temperature import Temperature
+
+    cfg = OmegaConf.structured(WEIGHTING_SCHEMAS["discor"])
+    cfg.fixed_tau, cfg.tau_rule, cfg.tau_rate = fixed, rule, 0.1
+    t = Temperature(cfg)
+    assert t.for_weights(10.0, 3.0) == pytest.approx(for_weights, abs=1e-12)
+    assert t.after_weights(10.0, 2.0) == pytest.approx(after, abs=1e-12)
+    if rule == "moving_average" and not fixed:  # online: one tau per critic, moved in place
+        tau = torch.tensor([10.0, 20.0])
+        t.after_weights(tau, torch.tensor([0.0, 0.0]))
+        assert tau.tolist() == pytest.approx([9.0, 18.0])

@@ -47,8 +47,8 @@ class DisCor(fused.Fusable, Weighting):
         self.output = _OUTPUT[cfg.output]
         # Read every update: plain values, not OmegaConf reads (benchmarks/README.md).
         self.uniform_warmup_updates = int(cfg.uniform_warmup_updates)
-        self.use_online_error_model, self.fixed_tau = bool(cfg.use_online_error_model), bool(cfg.fixed_tau)
-        self.power_discount, self.tau_rate = cfg.nstep_discount == "power", float(cfg.tau_rate)
+        self.use_online_error_model = bool(cfg.use_online_error_model)
+        self.power_discount, self.temperature = cfg.nstep_discount == "power", temperature.Temperature(cfg)
         self.shared_next_actions = cfg.next_actions == "shared"
         self.learning_steps = 0
         self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
@@ -138,8 +138,7 @@ class DisCor(fused.Fusable, Weighting):
         per_critic_loss.sum().backward()  # the models share no parameters: each learns its own loss
         self.optimizer.step()
         delta_mean = delta.detach().mean(-1)
-        if not self.fixed_tau:
-            temperature.moving_average(self.tau, delta_mean, self.tau_rate)
+        self.temperature.after_weights(self.tau, delta_mean)  # in place: tau is [n_critics] (or [K, n_critics])
         agent.update_error_target(self.error_target, self.error_model)
         self.learning_steps += 1
         stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(-1),

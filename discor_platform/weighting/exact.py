@@ -152,7 +152,7 @@ class ExactDisCor(ExactWeighting):
         self._next_error = None
         self.tau = float(cfg.tau_init)  # the temperature of the next weights
         self._mean_error = None           # E_b[Delta_k] of the last weights: tau's next step
-        self.moving_tau = temperature.follows_moving_average(cfg)
+        self.temperature = temperature.Temperature(cfg)
         self.replay = ReplayMixture(_mixture_cfg(), agent, mdp, device) if cfg.exact_base == "replay" else None
         self._base = np.full((mdp.n_states, mdp.n_actions), 1.0 / (mdp.n_states * mdp.n_actions))
         # Delta_0: Algorithm 1's zero, the true initial error (a diagnostic) or its Q*-free
@@ -181,8 +181,7 @@ class ExactDisCor(ExactWeighting):
     def _weights_of(self, error: np.ndarray, base: np.ndarray, pi: np.ndarray):
         """(weights [S, A] summing to 1, gamma P^pi error, tau) for an error table."""
         next_error = self.agent.gamma * p_pi(self.mdp, pi, error)  # the error the target inherits
-        tau = (self.tau if self.cfg.fixed_tau or self.moving_tau
-               else temperature.mean_exponent((base * next_error).sum()))
+        tau = self.temperature.for_weights(self.tau, (base * next_error).sum())
         exponent = -next_error / tau
         w = base * np.exp(exponent - exponent.max())  # stable: max subtracted
         return w / w.sum(), next_error, tau
@@ -207,8 +206,7 @@ class ExactDisCor(ExactWeighting):
             bellman_after = (info["q"][0] - info["target"]).abs().double().cpu().numpy().reshape(shape)
             self.delta = bellman_after + self._next_error
         logged = {"discor_tau1": torch.tensor(self.tau), "discor_delta_mean": torch.tensor(float(self.delta.mean()))}
-        if self.moving_tau:  # Algorithm 3 line 11, after the weights that used tau_k
-            self.tau = temperature.moving_average(self.tau, self._mean_error, float(self.cfg.tau_rate))
+        self.tau = self.temperature.after_weights(self.tau, self._mean_error)  # after the weights that used tau_k
         return logged
 
     def state_dict(self) -> dict:

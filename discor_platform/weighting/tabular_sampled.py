@@ -121,6 +121,7 @@ class OracleSampled(TabularSampled):
     def __init__(self, cfg, agent, mdp, replay, device):
         super().__init__(cfg, agent, mdp, replay, device)
         self.tau = float(cfg.tau_init)  # the temperature of the next weights
+        self.temperature = temperature.Temperature(cfg)
         self.logged_tau = self.tau
 
     def weights(self, idx, batch, agent) -> torch.Tensor:
@@ -129,14 +130,11 @@ class OracleSampled(TabularSampled):
         next_states = self.states(batch["next_obs"].cpu().numpy())
         bootstrap = ((1.0 - batch["terminated"]) * batch["discount"]).cpu().numpy()
         x = bootstrap * (pi[next_states] * error[next_states]).sum(1)
-        moving = temperature.follows_moving_average(self.cfg)
-        if not (moving or self.cfg.fixed_tau):
-            self.tau = temperature.mean_exponent(x.mean())
+        self.tau = self.temperature.for_weights(self.tau, x.mean())
         weights = torch.softmax(torch.as_tensor(-x / self.tau, dtype=torch.float32, device=self.device), dim=0)
         self.logged_tau = self.tau
-        if moving:  # Algorithm 3 line 11: the batch mean of the error at (s_i, a_i), after the weights
-            sa = self.slot_sa[idx]
-            self.tau = temperature.moving_average(self.tau, error.ravel()[sa].mean(), float(self.cfg.tau_rate))
+        # Algorithm 3 line 11: the batch mean of the error at (s_i, a_i), after the weights
+        self.tau = self.temperature.after_weights(self.tau, error.ravel()[self.slot_sa[idx]].mean())
         return weights
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:

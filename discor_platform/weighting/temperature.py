@@ -28,6 +28,22 @@ def mean_exponent(mean_argument: float) -> float:
     return float(mean_argument) + TAU_EPS
 
 
-def follows_moving_average(cfg) -> bool:
-    """Whether tau moves by the paper's rule after each use (not fixed, not mean_exponent)."""
-    return not cfg.fixed_tau and str(cfg.get("tau_rule", "moving_average")) == "moving_average"
+class Temperature:
+    """The rule a DisCor configuration's tau follows (fixed_tau, tau_rule, tau_rate), one helper
+    for every mode: ``for_weights`` gives the tau that this step's weights use, ``after_weights``
+    the tau after them. tau itself stays with its owner (a tensor per critic online, a float in
+    the tabular modes)."""
+
+    def __init__(self, cfg):
+        fixed, rule = bool(cfg.fixed_tau), str(cfg.tau_rule)
+        self.rate = float(cfg.tau_rate)
+        self.moves = not fixed and rule == "moving_average"         # Algorithm 3 line 11
+        self.from_exponent = not fixed and rule == "mean_exponent"  # the earlier tabular rule
+
+    def for_weights(self, tau: Number, mean_argument: Number) -> Number:
+        """``mean_argument``: the base's mean of the exponent's argument gamma P^pi Delta."""
+        return mean_exponent(mean_argument) if self.from_exponent else tau
+
+    def after_weights(self, tau: Number, mean_error: Number) -> Number:
+        """``mean_error``: the mean of Delta under the base (the batch, or b over every (s, a))."""
+        return moving_average(tau, mean_error, self.rate) if self.moves else tau
