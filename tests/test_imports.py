@@ -132,10 +132,27 @@ def test_every_class_a_schema_names_imports_and_builds():
 
     for name, schema in ALGO_SCHEMAS.items():
         assert callable(get_class(schema.agent_class).build), name
+    from discor_platform.weighting.base import Weighting
+    from discor_platform.weighting.exact import ExactWeighting
+
     for name, schema in WEIGHTING_SCHEMAS.items():
-        for source, path in (("online", schema.online_class), ("exact", schema.exact_class)):
-            if path is not None:
-                assert callable(get_class(path).build), (name, path)
+        for source, path, base in (("online", schema.online_class, Weighting),
+                                   ("exact", schema.exact_class, ExactWeighting)):
+            if path is not None:  # the base of its mode: the protocol's defaults, the plug-ins' path
+                assert issubclass(get_class(path), base) and callable(get_class(path).build), (name, path)
     # the one-mode distributions (tabular.md: replay is an exact-mode mixture; Unif(s, a) by 1/mu is sampled mode's)
     assert WEIGHTING_SCHEMAS["replay"].sources == ("exact",) and WEIGHTING_SCHEMAS["uniform_sa"].sources == ("online",)
     assert WEIGHTING_SCHEMAS["discor"].sources == ("exact", "online")
+
+
+def test_the_metric_names_are_declared_once_for_writers_and_readers():
+    """discor_platform/metrics.py imports nothing (torch-free); DisCor, the weights' statistics and
+    the Monte-Carlo check write their names from it, and the report reads them from it."""
+    tree = ast.parse((PACKAGE / "metrics.py").read_text())
+    imports = [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
+    assert [getattr(n, "module", None) for n in imports] == ["__future__"]
+    graph = import_graph()
+    users = {m for m, targets in graph.items() if "discor_platform.metrics" in targets}
+    assert {"discor_platform.weighting", "discor_platform.weighting.discor", "discor_platform.weighting.exact",
+            "discor_platform.evaluation.error_tracking", "discor_platform.analysis.figures",
+            "discor_platform.analysis.summary_table", "discor_platform.analysis.panels"} <= users

@@ -20,6 +20,7 @@ import pandas as pd  # noqa: E402
 from PIL import Image  # noqa: E402  (matplotlib's own dependency)
 
 from discor_platform.analysis.aggregate import seeded_global_rng  # noqa: E402
+from discor_platform.metrics import DISCOR_TAU1, WEIGHT_ESS, WEIGHT_TD_CORR  # noqa: E402
 
 
 def _slug(text: str) -> str:
@@ -175,10 +176,10 @@ def discor_diagnostics(train: pd.DataFrame, out: Path, style) -> Dict[str, str]:
     """Temperature, effective sample size, and the correlation of the weights with |TD
     error| over training, per environment (mean over seeds)."""
     figs = {}
-    if train.empty or "discor_tau1" not in train:
+    if train.empty or DISCOR_TAU1 not in train:
         return figs
-    d = train[train["discor_tau1"].notna()]
-    cols = [c for c in ("discor_tau1", "weight_ess", "weight_td_corr") if c in d]
+    d = train[train[DISCOR_TAU1].notna()]
+    cols = [c for c in (DISCOR_TAU1, WEIGHT_ESS, WEIGHT_TD_CORR) if c in d]
     for env, g in d.groupby("env"):
         fig, axes = plt.subplots(1, len(cols), figsize=(4.5 * len(cols), 3.2), squeeze=False)
         axes = axes[0]  # a list of panels even when a log has tau alone
@@ -187,9 +188,9 @@ def discor_diagnostics(train: pd.DataFrame, out: Path, style) -> Dict[str, str]:
             n = c["seed"].nunique()
             for ax, col in zip(axes, cols):
                 ax.plot(m.index, m[col], color=style.colour[config], label=f"{style.label[config]} (n={n})")
-        labels = {"discor_tau1": ("temperature tau (error model 1)", f"{env}: DisCor tau"),
-                  "weight_ess": ("ESS / batch", "effective sample size of the weights"),
-                  "weight_td_corr": ("corr(w, |TD error|) in a batch", "weights against |TD error|")}
+        labels = {DISCOR_TAU1: ("temperature tau (error model 1)", f"{env}: DisCor tau"),
+                  WEIGHT_ESS: ("ESS / batch", "effective sample size of the weights"),
+                  WEIGHT_TD_CORR: ("corr(w, |TD error|) in a batch", "weights against |TD error|")}
         for ax, col in zip(axes, cols):
             ax.set(xlabel=style.xlabel(env), ylabel=labels[col][0], title=labels[col][1])
         for ax in axes:

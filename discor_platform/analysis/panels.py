@@ -12,6 +12,7 @@ import pandas as pd
 
 from discor_platform.analysis import aggregate as agg
 from discor_platform.analysis.figures import _save, _slug, plot_bars, plot_curves
+from discor_platform import metrics as m
 
 
 def _grid(n: int, width: float = 3.6, height: float = 2.9):
@@ -73,7 +74,7 @@ def final_grid(summary: pd.DataFrame, metric: str, out: Path, style, name: str) 
 
 # (measured error, DisCor's estimate of it, rank correlation, upper-bound fraction)
 ERROR_PAIRS = [("value_error", "delta_value_error", "delta_spearman", "delta_covers_frac"),
-               ("mc_q_abs_error", "mc_delta_mean", "mc_delta_spearman", "mc_delta_covers_frac")]
+               (m.MC_Q_ABS_ERROR, m.MC_DELTA_MEAN, m.MC_DELTA_SPEARMAN, m.MC_DELTA_COVERS_FRAC)]
 
 
 def error_tracking(table: pd.DataFrame, out: Path, style) -> List[tuple]:

@@ -8,6 +8,8 @@ from typing import Dict, List
 
 import pandas as pd
 
+from discor_platform import metrics as m
+
 # What a reader needs to judge a score, per env label (the facts are in tests/test_learning.py
 # and the envs' definitions), then per metric.
 GOOD_SCORE = {
@@ -22,15 +24,15 @@ METRIC_MEANING = {
 }
 # Captions for what a reader cannot guess (mc_*: the Monte-Carlo check of the critics).
 GLOSSARY = [
-    ("mc_q_abs_error", "mean |Q(s, a) − G| over evaluation episodes of the policy the critic evaluates, G the "
+    (m.MC_Q_ABS_ERROR, "mean |Q(s, a) − G| over evaluation episodes of the policy the critic evaluates, G the "
                        "discounted return-to-go (SAC's with its entropy bonus, the soft value its critic learns): "
                        "the critic's true error, measured"),
-    ("mc_return_to_go_mean", "the mean of those returns-to-go G"),
-    ("mc_delta_mean", "DisCor's error estimate Δ(s, a) on the same pairs"),
-    ("mc_delta_covers_frac", "Δ covers: the fraction of pairs with Δ ≥ |Q − G|, the paper's claim that Δ "
+    (m.MC_RETURN_TO_GO_MEAN, "the mean of those returns-to-go G"),
+    (m.MC_DELTA_MEAN, "DisCor's error estimate Δ(s, a) on the same pairs"),
+    (m.MC_DELTA_COVERS_FRAC, "Δ covers: the fraction of pairs with Δ ≥ |Q − G|, the paper's claim that Δ "
                              "upper-bounds the error"),
-    ("mc_delta_spearman", "Spearman: the rank correlation of Δ with |Q − G| (1: Δ orders the errors rightly)"),
-    ("ESS", "weight_ess: the effective sample size of a batch's weights, (Σw)² / Σw², as a fraction of the batch "
+    (m.MC_DELTA_SPEARMAN, "Spearman: the rank correlation of Δ with |Q − G| (1: Δ orders the errors rightly)"),
+    ("ESS", f"{m.WEIGHT_ESS}: the effective sample size of a batch's weights, (Σw)² / Σw², as a fraction of the batch "
             "(1: uniform)"),
     ("τ", "DisCor's temperature in its weights w ∝ exp(−γ Σ Δ̄(s′, a′) / τ): by default a moving average of the "
           "error model's estimates (App. H.2; algo.weighting.tau_rule and fixed_tau change it); in a performance "
@@ -91,7 +93,7 @@ def to_html(summ: pd.DataFrame, metric: str, how: Dict[tuple, dict]) -> str:
 
 def glossary_html(present: List[str]) -> str:
     """The glossary entries whose quantity the report shows (``present``: its metric names)."""
-    discor = any(str(c).startswith(("discor_tau", "discor/tau")) for c in present)
-    present = set(present) | ({"ESS"} if "weight_ess" in present else set()) | ({"τ"} if discor else set())
+    discor = m.DISCOR_TAU1 in present
+    present = set(present) | ({"ESS"} if m.WEIGHT_ESS in present else set()) | ({"τ"} if discor else set())
     shown = [(k, v) for k, v in GLOSSARY if k in present]
     return '<dl id="glossary">' + "".join(f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in shown) + "</dl>"

@@ -22,6 +22,8 @@ import warnings
 
 import numpy as np
 
+from discor_platform import metrics as m
+
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
     """Rank correlation (ties averaged); NaN when either side is constant (e.g. Delta_0 = 0)."""
@@ -73,9 +75,10 @@ def mc_error_stats(q: np.ndarray, returns: np.ndarray, delta: np.ndarray | None)
     if returns.size == 0:
         return {}
     err = np.abs(q - returns[None])
-    out = {"mc_return_to_go_mean": float(returns.mean()), "mc_q_abs_error": float(err.mean())}
+    out = {m.MC_RETURN_TO_GO_MEAN: float(returns.mean()), m.MC_Q_ABS_ERROR: float(err.mean())}
     if delta is not None:
         rho = np.array([spearman(dl, e) for dl, e in zip(delta, err)])
-        out.update(mc_delta_mean=float(delta.mean()), mc_delta_covers_frac=float((delta >= err).mean()),
-                   mc_delta_spearman=float(rho[np.isfinite(rho)].mean()) if np.isfinite(rho).any() else float("nan"))
+        out.update({m.MC_DELTA_MEAN: float(delta.mean()), m.MC_DELTA_COVERS_FRAC: float((delta >= err).mean()),
+                    m.MC_DELTA_SPEARMAN: float(rho[np.isfinite(rho)].mean()) if np.isfinite(rho).any()
+                    else float("nan")})
     return out

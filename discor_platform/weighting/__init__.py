@@ -16,6 +16,7 @@ from typing import Dict
 import torch
 from omegaconf import OmegaConf
 
+from discor_platform.metrics import WEIGHT_STATS
 
 def implementation(cfg, source: str):
     """The class that implements the distribution ``cfg`` under trainer.source ``source``: the
@@ -59,10 +60,9 @@ def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, tor
     corr = (wc * tc).sum(-1) / denom
     p = w / w.sum(-1, keepdim=True)
     entropy = -(p * p.clamp_min(1e-30).log()).sum(-1) / max(math.log(B), 1e-12)
-    return {"weight_ess": ess.mean(-1), "weight_max": max_rel.mean(-1), "weight_td_corr": corr.mean(-1),
-            "weight_entropy_normalized": entropy.mean(-1)}
+    return dict(zip(WEIGHT_STATS, (ess.mean(-1), max_rel.mean(-1), corr.mean(-1), entropy.mean(-1))))
 
 
 # weight_stats of equal weights (every uniform-replay step): computed once, not per update,
 # where its ~20 small ops are ~10% of a small DQN step.
-UNIFORM_WEIGHT_STATS = {"weight_ess": 1.0, "weight_max": 1.0, "weight_td_corr": 0.0, "weight_entropy_normalized": 1.0}
+UNIFORM_WEIGHT_STATS = dict(zip(WEIGHT_STATS, (1.0, 1.0, 0.0, 1.0)))

@@ -23,6 +23,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from discor_platform import metrics
 from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_
 from discor_platform.weighting import temperature
@@ -143,7 +144,7 @@ class DisCor(fused.Fusable, Weighting):
         self.learning_steps += 1
         stats = {"tau": self.tau.clone(), "delta_mean": delta_mean, "target_error_mean": error_target.mean(-1),
                  "error_loss": per_critic_loss.detach()}
-        return {f"discor_{k}{i + 1}": v[..., i] for k, v in stats.items() for i in range(self.tau.shape[-1])}
+        return {metrics.discor(k, i): v[..., i] for k, v in stats.items() for i in range(self.tau.shape[-1])}
 
     def state_dict(self) -> dict:
         return {"error_model": self.error_model.state_dict(), "error_target": self.error_target.state_dict(),

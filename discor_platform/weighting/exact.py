@@ -32,6 +32,7 @@ import numpy as np
 import torch
 
 from discor_platform.evaluation.error_tracking import total_variation
+from discor_platform.metrics import DISCOR_DELTA_TABLE_MEAN, DISCOR_TAU1
 from discor_platform.tabular.mdp import boltzmann, p_pi, visitation
 from discor_platform.weighting import implementation, temperature
 
@@ -205,7 +206,7 @@ class ExactDisCor(ExactWeighting):
             shape = self.delta.shape
             bellman_after = (info["q"][0] - info["target"]).abs().double().cpu().numpy().reshape(shape)
             self.delta = bellman_after + self._next_error
-        logged = {"discor_tau1": torch.tensor(self.tau), "discor_delta_mean": torch.tensor(float(self.delta.mean()))}
+        logged = {DISCOR_TAU1: torch.tensor(self.tau), DISCOR_DELTA_TABLE_MEAN: torch.tensor(float(self.delta.mean()))}
         self.tau = self.temperature.after_weights(self.tau, self._mean_error)  # after the weights that used tau_k
         return logged
 

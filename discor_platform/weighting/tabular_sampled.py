@@ -21,6 +21,7 @@ import numpy as np
 import torch
 
 from discor_platform.config.errors import ConfigError
+from discor_platform.metrics import DISCOR_TAU1
 from discor_platform.tabular.mdp import boltzmann, visitation
 from discor_platform.weighting import temperature
 from discor_platform.weighting.base import Weighting
@@ -138,4 +139,4 @@ class OracleSampled(TabularSampled):
         return weights
 
     def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
-        return {"discor_tau1": torch.tensor(self.logged_tau)}
+        return {DISCOR_TAU1: torch.tensor(self.logged_tau)}
