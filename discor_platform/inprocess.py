@@ -24,11 +24,11 @@ def compose_run(overrides: List[str]) -> DictConfig:
 
 
 def build_loop(cfg: DictConfig, root: Path, seeds: int = 0, threads: int = 1) -> Tuple[object, list]:
-    """(loop, lanes): seed cfg.seed's Trainer, or with ``seeds`` = K > 0 seeds cfg.seed ..
-    cfg.seed + K - 1 fused (run._fuse), each writing under root/<seed>. Close the lanes after."""
+    """(loop, lanes): the online loop of seed cfg.seed, or with ``seeds`` = K > 0 of seeds cfg.seed ..
+    cfg.seed + K - 1 fused (online_loop.py), each writing under root/<seed>. Close the lanes after."""
     from discor_platform.lane import build_lane
     from discor_platform.logging.metadata import RunInfo
-    from discor_platform.run import _fuse
+    from discor_platform.online_loop import OnlineLoop
 
     lanes = []
     for k in range(max(seeds, 1)):
@@ -37,5 +37,5 @@ def build_loop(cfg: DictConfig, root: Path, seeds: int = 0, threads: int = 1) ->
         run_dir = Path(root) / str(one.seed)
         run_dir.mkdir(parents=True)
         lanes.append(build_lane(one, run_dir, RunInfo(run_dir / "run.json"), {}, threads))
-    loop = _fuse([lane.trainer for lane in lanes]) if seeds else lanes[0].trainer
+    loop = OnlineLoop([lane.trainer for lane in lanes], fused=bool(seeds))
     return loop, lanes

@@ -126,7 +126,7 @@ class Loop:
 
     def record_update(self, info: Dict[str, torch.Tensor], weights: torch.Tensor | None) -> None:
         """Keep an update's scalar metrics (and the weights' statistics) for the next log row;
-        ``weights`` None: the statistics are in ``info`` already (fused_trainer.py)."""
+        ``weights`` None: the statistics are in ``info`` already (online_loop.py)."""
         if self.weighting.equal_weights:
             info.update(self._equal_weight_stats)
         elif weights is not None:
@@ -258,7 +258,7 @@ class Loop:
 
 
 def drive(loop, resumed: bool, desc: str | None = None) -> None:
-    """Run ``loop`` (a Loop, or fused_trainer.FusedTrainer with the same methods) to its last
+    """Run ``loop`` (online_loop.OnlineLoop, or a Loop such as exact FQI) to its last
     step: at a stop signal checkpoint, write the pending log window and raise RunInterrupted."""
     if not resumed:
         loop.begin()

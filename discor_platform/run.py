@@ -1,6 +1,6 @@
 """The one launcher of training: a list of run directories, one per seed. A single run is the
 K = 1 case; ``seeds=K`` or ``seeds=[a,b,...]`` trains K seeds of one configuration in one
-process with their networks fused (fused_trainer.py), and each seed writes the directory a
+process with their networks fused (online_loop.py), and each seed writes the directory a
 single run of that seed writes (the same path, config, logs and checkpoints), so the results
 pipeline, resume and a later single-seed command all see ordinary runs.
 check every directory (reads only) -> lock them -> check again -> open -> train -> record."""
@@ -20,12 +20,10 @@ from discor_platform.config.validate import validate
 from discor_platform.config.memory import check_memory
 from discor_platform.device import check_in_job, resolve
 from discor_platform.envs import check_action_space
-from discor_platform.fused_trainer import FusedTrainer, SeedView
-from discor_platform.replay import staging
-from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import build_lane
 from discor_platform.progress import say_sweep_job
 from discor_platform.lifecycle import check_run_dir, open_run_dir, record_outcome
+from discor_platform.online_loop import OnlineLoop
 from discor_platform.rundir import seed_dirs, seed_list
 
 
@@ -127,7 +125,9 @@ def _train(cfg: DictConfig, hydra_cfg, todo, common) -> str:
         lanes = [build_lane(c, d, info, choices, n_threads, wandb_reinit="create_new" if fused else None)
                  for c, d, info in todo]
         agent = lanes[0].trainer.agent  # the governor reads the kind of network
-        loop = _fuse([lane.trainer for lane in lanes]) if fused else lanes[0].trainer
+        # online: one seed or K, through the one online loop; exact mode: one seed's ExactFQI
+        online = cfg.trainer.source == "online"
+        loop = OnlineLoop([lane.trainer for lane in lanes], fused) if online else lanes[0].trainer
         try:
             restored = _restore(lanes, common)
             if fused:
@@ -140,23 +140,6 @@ def _train(cfg: DictConfig, hydra_cfg, todo, common) -> str:
         for lane in lanes:
             lane.finished()
     return "finished"
-
-
-def _fuse(trainers) -> FusedTrainer:
-    """The seeds' networks stacked into one fused agent (and DisCor's error models into one
-    fused weighting); each Trainer then sees its seed through a SeedView."""
-    agents = [t.agent for t in trainers]
-    agent = type(agents[0]).fuse(agents)
-    weightings = [t.weighting for t in trainers]
-    fuse = type(weightings[0]).fuse
-    weighting = fuse(weightings, agent) if fuse else None
-    if isinstance(trainers[0].replay, DeviceReplay):
-        staging.share([t.replay for t in trainers])  # one copy per env step for all seeds
-    for k, t in enumerate(trainers):
-        t.agent = SeedView(agent, k, agents[k])
-        if weighting is not None:
-            t.weighting = SeedView(weighting, k, weightings[k])
-    return FusedTrainer(trainers, agent, weighting)
 
 
 def _restore(lanes, common) -> bool:

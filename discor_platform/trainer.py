@@ -1,8 +1,9 @@
-"""The one generic training loop of every online run (deep RL and tabular sampled mode):
+"""One seed of an online run (deep RL and tabular sampled mode): its data source, replay and
+training distribution, and what loop.py gives every run (logging, evaluation, checkpoints and
+stop signals, shared with exact FQI). online_loop.py drives one or K of them:
 source.collect -> replay.add -> weighting.sample -> agent.update(batch, weights)
         -> weighting.observe -> evaluator.evaluate -> log -> checkpoint.
-It has no algorithm-specific branches; agents, weightings, data sources and evaluators plug
-in. Logging, evaluation, checkpoints and stop signals are loop.py's, shared with exact FQI."""
+It has no algorithm-specific branches; agents, weightings, data sources and evaluators plug in."""
 from __future__ import annotations
 
 import torch
@@ -23,12 +24,6 @@ class Trainer(Loop):
     def start(self) -> None:
         self.source.start()
 
-    def advance(self) -> None:
-        prev = self.step
-        self.collect()
-        self.replay.flush()  # a device replay's one copy of this env step's rows
-        self._learn(prev)
-
     def collect(self) -> None:
         steps, finished, episodes = self.source.collect(self.agent, self.step)
         for transitions in finished:
@@ -45,18 +40,6 @@ class Trainer(Loop):
             return int(max(0, step - self.warmup_steps + 1) * self.updates_per_step)
 
         return owed(self.step) - owed(prev)
-
-    def _learn(self, prev: int) -> None:
-        n = self.updates_due(prev)
-        if not self.replay.can_sample(self.batch_size):
-            return
-        for _ in range(n):
-            idx = self.weighting.sample(self.replay, self.batch_size, self.rng, self.step)
-            batch = self.replay.get(idx, self.device)
-            weights = self.weighting.weights(idx, batch, self.agent)
-            info = self.agent.update(batch, weights)
-            info.update(self.weighting.observe(idx, batch, info, self.agent))
-            self.record_update(info, weights)
 
     def parts_state(self) -> dict:
         return {"replay": self.replay.state_dict(), "source": self.source.state_dict()}

@@ -293,7 +293,7 @@ def test_fused_acting_equals_each_seeds_own_policy(monkeypatch):
 
 
 def test_a_seed_view_returns_the_planned_actions_only_for_their_observations():
-    from discor_platform.fused_trainer import SeedView
+    from discor_platform.online_loop import SeedView
 
     calls = []
 

@@ -9,7 +9,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "discor_platform"
 RESULTS_STAGE = ("discor_platform.analysis", "discor_platform.report")
 TRAINING = ("discor_platform.agents", "discor_platform.weighting", "discor_platform.trainer",
-            "discor_platform.fused_trainer", "discor_platform.run",
+            "discor_platform.online_loop", "discor_platform.run",
             "discor_platform.lane", "discor_platform.lifecycle", "discor_platform.replay",
             "discor_platform.sources", "discor_platform.envs", "discor_platform.evaluation",
             "discor_platform.checkpoint", "discor_platform.threads", "discor_platform.tabular")

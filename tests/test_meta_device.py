@@ -73,7 +73,7 @@ def test_a_fused_update_of_four_seeds_runs_on_meta_tensors(algo, env):
     fused = type(agents[0]).fuse(agents)
     fuse = getattr(type(weightings[0]), "fuse", None)
     batch = _batch(spec, K)
-    if fuse:  # FusedTrainer._learn: a fused distribution (DisCor's) weighs all seeds at once
+    if fuse:  # OnlineLoop._learn: a fused distribution (DisCor's) weighs all seeds at once
         info = _step(fused, fuse(weightings, fused), None, batch)
     else:  # else each seed's own, stacked
         idx = torch.arange(B, device=META)

@@ -80,6 +80,7 @@ def test_a_checkpoint_holds_a_resumed_window_beside_the_learners_new_metrics(tmp
     from discor_platform.inprocess import build_loop, compose_run
 
     loop, lanes = build_loop(compose_run(["experiment=smoke", "env=pendulum", "threads=1"]), tmp_path)
+    loop = lanes[0].trainer  # the one seed's own state
     try:
         loop.start()
         loop._metrics["critic_loss"] = [torch.tensor(1.0), torch.empty((), device="meta")]

@@ -37,7 +37,7 @@ def test_an_env_step_makes_three_copies_and_a_learning_step_none(tmp_path, monke
     if needs is not None and importlib.util.find_spec(needs) is None:
         pytest.skip(f"{needs} is not installed")
     loop, lanes = _trainer(tmp_path, overrides, seeds)
-    trainers = getattr(loop, "lanes", [loop])
+    trainers = loop.lanes
     assert all(isinstance(t.replay, DeviceReplay) for t in trainers)
     for t in trainers:
         t.source.start()

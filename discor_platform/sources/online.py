@@ -43,7 +43,7 @@ class OnlineSource:
 
     def obs_to_act(self, step: int):
         """The observations ``collect`` at ``step`` will ask the agent to act on (None: the
-        warm-up's random actions), for several seeds to act in one forward (fused_trainer.py)."""
+        warm-up's random actions), for several seeds to act in one forward (online_loop.py)."""
         return None if step < self.warmup_steps else self.obs
 
     def collect(self, agent, step: int):

@@ -1,9 +1,9 @@
-"""K seeds of one configuration in one process: each seed is a full single run (its own
-environments, replay, training distribution, evaluator, logs, checkpoints and RNG streams;
-a ``Trainer`` each), and only the network passes are shared: one call of the fused agent
-(agents/fused.py) on the K batches stacked per update, and one policy forward on the K
-seeds' observations per env step. Env steps, replay writes, logging, evaluation and
-checkpoints are the single-seed Trainer's own code, run per seed."""
+"""The one online runtime: K >= 1 seeds of one configuration driven as one loop (loop.drive); a
+single run is a group of one. Each seed is a full run, a ``Trainer`` (trainer.py: its own
+environments, replay, training distribution, evaluator, logs, checkpoints and RNG streams); env
+steps, replay writes, logging, evaluation and checkpoints are each seed's own code. Fused
+(``seeds=``), the network passes are shared: one call of the fused agent (agents/fused.py) on the
+K batches stacked per update, and one policy forward on the K seeds' observations per env step."""
 from __future__ import annotations
 
 from typing import List
@@ -12,6 +12,8 @@ import numpy as np
 import torch
 
 from discor_platform.loop import drive
+from discor_platform.replay import staging
+from discor_platform.replay.device import DeviceReplay
 from discor_platform.trainer import Trainer
 from discor_platform.weighting import weight_stats
 
@@ -50,14 +52,25 @@ def _seed(info: dict, k: int) -> dict:
     return {name: v[k] for name, v in info.items()}
 
 
-class FusedTrainer:
-    """The seeds' Trainers driven as one loop (loop.drive): the first seed's clock, signals
-    and progress bar; every seed's own logging, evaluation and checkpoints."""
+def _stack(values: list):
+    """K seeds' batches (dicts of tensors) or weights, stacked on a leading seed axis."""
+    if isinstance(values[0], dict):
+        return {key: torch.stack([v[key] for v in values]) for key in values[0]}
+    return torch.stack(values)
 
-    def __init__(self, lanes: List[Trainer], agent, weighting=None):
-        """``weighting``: a fused training distribution (DisCor), else each seed's own
-        (uniform, PER: sampling and priorities are per seed and cheap) is used."""
-        self.lanes, self.agent, self.weighting = lanes, agent, weighting
+
+class OnlineLoop:
+    """The seeds' Trainers driven as one loop (loop.drive): the first seed's clock, signals and
+    progress bar; every seed's own logging, evaluation and checkpoints. ``fused``: the seeds'
+    networks stacked into one fused agent (and DisCor's error models into one fused weighting),
+    each Trainer then seeing its seed through a SeedView (``seeds=``, even of one seed); else a
+    single run's own agent and weighting, as they are."""
+
+    def __init__(self, lanes: List[Trainer], fused: bool):
+        self.lanes, self.fused = lanes, fused
+        # ``weighting``: a fused training distribution (DisCor), else each seed's own (uniform,
+        # PER: sampling and priorities are per seed and cheap) is used
+        self.agent, self.weighting = _fuse(lanes) if fused else (lanes[0].agent, None)
         self.governor = None  # threads.Governor (run.py)
         self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
@@ -102,7 +115,8 @@ class FusedTrainer:
 
     def advance(self) -> None:
         lanes, prev = self.lanes, self.step
-        self._act()
+        if self.fused:
+            self._act()
         for t in lanes:
             t.collect()
         lanes[0].replay.flush()  # device replays: one copy of every seed's rows (one shared staging)
@@ -111,7 +125,7 @@ class FusedTrainer:
         self._learn(prev)
 
     def run(self, resumed: bool) -> None:
-        drive(self, resumed, desc=f"{len(self.lanes)} seeds")
+        drive(self, resumed, desc=f"{len(self.lanes)} seeds" if self.fused else None)
 
     # ---- what fusing changes ------------------------------------------------------------
     def _act(self) -> None:
@@ -126,25 +140,45 @@ class FusedTrainer:
             t.agent.plan(o, a)
 
     def _learn(self, prev: int) -> None:
-        lanes = self.lanes
+        """The learning steps owed for env steps (prev, step], for one seed or K stacked."""
+        lanes, fused = self.lanes, self.fused
         n = lanes[0].updates_due(prev)
         if not all(t.replay.can_sample(self.batch_size) for t in lanes):
             return
         for _ in range(n):
             idx = [t.weighting.sample(t.replay, self.batch_size, t.rng, t.step) for t in lanes]
             batches = [t.replay.get(i, self.device) for t, i in zip(lanes, idx)]
-            batch = {key: torch.stack([b[key] for b in batches]) for key in batches[0]}
+            batch = _stack(batches) if fused else batches[0]
             if self.weighting is not None:
                 weights = self.weighting.weights(None, batch, self.agent)
             else:
-                weights = torch.stack([t.weighting.weights(i, b, t.agent) for t, i, b in zip(lanes, idx, batches)])
+                weights = [t.weighting.weights(i, b, t.agent) for t, i, b in zip(lanes, idx, batches)]
+                weights = _stack(weights) if fused else weights[0]
             info = self.agent.update(batch, weights)
             if self.weighting is not None:
                 info.update(self.weighting.observe(None, batch, info, self.agent))
-            if not lanes[0].weighting.equal_weights:
-                info.update(weight_stats(weights, info["td_error"]))  # every seed's in one pass
+            # every seed's statistics in one pass (equal weights': Loop.record_update's constants)
+            stats = {} if lanes[0].weighting.equal_weights else weight_stats(weights, info["td_error"])
             for k, t in enumerate(lanes):
-                info_k = _seed(info, k)
+                info_k = _seed(info, k) if fused else info
                 if self.weighting is None:
                     info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
+                info_k.update(_seed(stats, k) if fused else stats)
                 t.record_update(info_k, None)
+
+
+def _fuse(trainers):
+    """(the fused agent, the fused weighting or None); each Trainer's agent and weighting are
+    replaced by its seed's SeedView."""
+    agents = [t.agent for t in trainers]
+    agent = type(agents[0]).fuse(agents)
+    weightings = [t.weighting for t in trainers]
+    fuse = type(weightings[0]).fuse
+    weighting = fuse(weightings, agent) if fuse else None
+    if isinstance(trainers[0].replay, DeviceReplay):
+        staging.share([t.replay for t in trainers])  # one copy per env step for all seeds
+    for k, t in enumerate(trainers):
+        t.agent = SeedView(agent, k, agents[k])
+        if weighting is not None:
+            t.weighting = SeedView(weighting, k, weightings[k])
+    return agent, weighting
