@@ -152,7 +152,7 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
     checkpointer, eval_log, train_log, sinks = outputs()
     trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
                       sinks, device)
-    return trainer, [s.close for s in sinks] + [source.close, getattr(evaluator, "close", lambda: None)]
+    return trainer, [s.close for s in sinks] + [source.close, evaluator.close]
 
 
 def _outputs(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, wandb_reinit):

@@ -132,9 +132,9 @@ class OnlineLoop:
         """One stacked policy forward for every seed's next env step (instead of K small
         ones); each seed's source then steps its envs with its slice."""
         lanes = self.lanes
-        obs = [getattr(t.source, "obs_to_act", lambda step: None)(t.step) for t in lanes]
+        obs = [t.source.obs_to_act(t.step) for t in lanes]
         if any(o is None for o in obs):
-            return  # warm-up (random actions) or a source that does not act
+            return  # warm-up: random actions
         actions = self.agent.act(np.stack(obs), deterministic=False, step=lanes[0].step)
         for t, o, a in zip(lanes, obs, actions):
             t.agent.plan(o, a)

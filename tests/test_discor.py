@@ -2,6 +2,7 @@
 
 The error model is linear with one known parameter per critic,
 Delta_i(s, a) = c_i * s_0 + a_0 with c = (1, 2), so every number below is worked out by hand."""
+import contextlib
 import math
 
 import pytest
@@ -26,6 +27,8 @@ class LinearError(nn.Module):
 class FakeAgent:
     n_critics, gamma, q_lr = 2, 0.9, 0.1
     resample_error_actions = False
+    next_action_distribution = False  # sampled next actions, as SAC's
+    compute = staticmethod(contextlib.nullcontext)  # fp32 throughout
 
     def make_error_model(self):
         return LinearError()

@@ -40,6 +40,7 @@ class TanhGaussianActor(nn.Module):
 
 class SAC(fused.Fusable):
     n_critics = 2
+    next_action_distribution = False  # DisCor's a' ~ pi(.|s') are sampled (DQN sums over its pi exactly)
     # DisCor's next actions are policy samples: its own (independent) or the target's (shared).
     resample_error_actions = True
 

@@ -96,6 +96,9 @@ class TabularEvaluator:
         self.last_return = ret
         return [row]
 
+    def close(self) -> None:
+        """Exact evaluation holds nothing to close (its Monte-Carlo envs are made per evaluation)."""
+
     def state_dict(self) -> dict:
         return {"last_return": self.last_return, "window": list(self.window),
                 "prev": None if self.prev is None else [torch.from_numpy(x.copy()) for x in self.prev]}

@@ -15,7 +15,6 @@ supplies the error model's architecture; nothing here knows which agent it serve
 """
 from __future__ import annotations
 
-import contextlib
 import copy
 from typing import Dict
 
@@ -31,8 +30,8 @@ from discor_platform.weighting.base import Weighting
 
 
 def _compute(agent):
-    """The agent's arithmetic (fp32, or bf16 hidden layers: agents/precision.py), if it says."""
-    return getattr(agent, "compute", contextlib.nullcontext)()
+    """The agent's arithmetic (fp32, or bf16 hidden layers: agents/precision.py)."""
+    return agent.compute()
 
 
 _OUTPUT = {"linear": lambda x: x, "softplus": F.softplus, "relu": F.relu}
@@ -80,7 +79,7 @@ class DisCor(fused.Fusable, Weighting):
 
     def _next_delta(self, model, next_obs, proposal, agent) -> torch.Tensor:
         """Delta at the agent's next actions, or its expectation under the agent's policy."""
-        if getattr(agent, "next_action_distribution", False):
+        if agent.next_action_distribution:
             per_action = self.output(model.per_action(next_obs))  # [n_critics, B, A] ([K, ...])
             return (per_action * proposal.unsqueeze(-3)).sum(-1)
         return self._delta(model, next_obs, proposal)

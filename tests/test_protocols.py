@@ -1,0 +1,69 @@
+"""Every built-in part satisfies the contract written down for it (discor_platform/protocols.py):
+the agents, the online and exact training distributions, the data source, the evaluators and the
+loops that loop.drive runs, each built as a run builds it."""
+import pytest
+
+from discor_platform import protocols as p
+from discor_platform.config.schema import WEIGHTING_SCHEMAS
+from discor_platform.inprocess import build_loop, compose_run
+from discor_platform.lane import build_lane
+from discor_platform.logging.metadata import RunInfo
+
+TINY = ["experiment=smoke", "threads=1", "trainer.progress_bar=false"]
+ONLINE = {  # every online distribution and agent, as a run builds them
+    "sac uniform": ["env=pendulum", "algo=sac"],
+    "sac per": ["env=pendulum", "algo=per_sac"],
+    "sac discor": ["env=pendulum", "algo=discor_sac"],
+    "dqn discor": ["env=cartpole", "algo=discor_dqn"],
+    "dqn onpolicy": ["env=grid16randomobs", "algo=dqn", "algo/weighting=onpolicy"],
+    "dqn uniform_sa": ["env=grid16randomobs", "algo=dqn", "algo/weighting=uniform_sa"],
+    "dqn discor_oracle": ["env=grid16randomobs", "algo=dqn", "algo/weighting=discor_oracle"],
+}
+EXACT = [name for name, schema in WEIGHTING_SCHEMAS.items() if schema.exact_class is not None]
+
+
+@pytest.mark.parametrize("case", list(ONLINE))
+@pytest.mark.parametrize("seeds", [0, 2])
+def test_every_online_part_satisfies_its_protocol(tmp_path, case, seeds):
+    cfg = compose_run(TINY + ONLINE[case])
+    if seeds and not WEIGHTING_SCHEMAS[cfg.algo.weighting.name].fusable:
+        pytest.skip("trained one seed per process")
+    loop, lanes = build_loop(cfg, tmp_path, seeds)
+    try:
+        assert isinstance(loop, p.DrivenLoop)
+        for t in loop.lanes:
+            assert isinstance(t.agent, p.Agent) and isinstance(t.weighting, p.Weighting)
+            assert isinstance(t.source, p.Source) and isinstance(t.evaluator, p.Evaluator)
+            if "discor" in case and "oracle" not in case:
+                assert isinstance(t.agent, p.DisCorAgent)
+        assert isinstance(loop.agent, p.Agent)
+    finally:
+        for lane in lanes:
+            lane.close()
+
+
+@pytest.mark.parametrize("weighting", EXACT)
+def test_every_exact_part_satisfies_its_protocol(tmp_path, weighting):
+    cfg = compose_run(TINY + ["env=cliffwalk", "algo=fqi", "trainer=exact", f"algo/weighting={weighting}"])
+    lane = build_lane(cfg, tmp_path, RunInfo(tmp_path / "run.json"), {}, 1)
+    try:
+        loop = lane.trainer
+        assert isinstance(loop, p.DrivenLoop) and isinstance(loop.agent, p.ExactAgent)
+        assert isinstance(loop.weighting, p.ExactWeighting) and isinstance(loop.evaluator, p.Evaluator)
+    finally:
+        lane.close()
+
+
+def test_a_part_missing_a_method_does_not_satisfy_it():
+    """The check itself can fail: a weighting without observe is not one."""
+    class NoObserve:
+        equal_weights = False
+
+        def on_add(self, idx): ...
+        def sample(self, replay, batch_size, rng, step): ...
+        def weights(self, idx, batch, agent): ...
+        def state_dict(self): ...
+        def load_state_dict(self, state): ...
+
+    assert not isinstance(NoObserve(), p.Weighting)
+    assert not isinstance(object(), p.DrivenLoop)
