@@ -80,6 +80,19 @@ class ExactWeighting(Protocol):
 
 
 @runtime_checkable
+class EnvSuite(Protocol):
+    """A module of envs/ (discor_platform/envs/__init__.py's suites)."""
+    ACTION_TYPE: Any   # "continuous" | "discrete" where the suite has one kind, else None
+    HAS_SUCCESS: bool  # its episodes report success (MetaWorld)
+    MULTI_TASK: bool   # env i is task i, with a task one-hot (MT10/MT50)
+    TIME_LIMIT: int    # its own episode step limit where the env has none (Atari), else 0
+    prepare: Any       # None, or (cfg, seed, run_dir) -> once-per-run work
+
+    def check(self, cfg) -> None: ...
+    def make(self, cfg, seed: int, train: bool, index: int = 0): ...
+
+
+@runtime_checkable
 class Source(Protocol):
     """Where an online run's transitions come from (sources/online.py)."""
 

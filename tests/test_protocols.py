@@ -67,3 +67,14 @@ def test_a_part_missing_a_method_does_not_satisfy_it():
 
     assert not isinstance(NoObserve(), p.Weighting)
     assert not isinstance(object(), p.DrivenLoop)
+
+
+def test_every_env_suite_declares_what_it_is():
+    import importlib
+
+    from discor_platform.envs import SUITES
+
+    for name in SUITES:
+        module = importlib.import_module(f"discor_platform.envs.{name}")
+        assert isinstance(module, p.EnvSuite), name
+        assert module.ACTION_TYPE in (None, "continuous", "discrete"), name

@@ -1,6 +1,7 @@
 """Environment suites. Each suite module offers ``check(cfg)`` (cheap, before any compute)
-and ``make(cfg, seed, train)`` returning one gymnasium env; this module adds the shared
-parts: the spec, per-episode seeding and the training vector env."""
+and ``make(cfg, seed, train)`` returning one gymnasium env, and declares what it is
+(protocols.EnvSuite: ACTION_TYPE, HAS_SUCCESS, MULTI_TASK, TIME_LIMIT, ``prepare``); this
+module adds the shared parts: the spec, per-episode seeding and the training vector env."""
 from __future__ import annotations
 
 import importlib
@@ -41,12 +42,12 @@ def check_env_config(cfg) -> None:
 
 
 def is_multi_task(cfg) -> bool:
-    return getattr(_suite(cfg), "MULTI_TASK", False)
+    return _suite(cfg).MULTI_TASK
 
 
 def prepare_env(cfg, seed: int, run_dir) -> None:
     """Once-per-run work of a suite (MT50's goal sampling), kept in the run directory."""
-    prepare = getattr(_suite(cfg), "prepare", None)
+    prepare = _suite(cfg).prepare
     if prepare is not None:
         prepare(cfg, seed, run_dir)
 
@@ -74,7 +75,7 @@ def time_limit(cfg, spec: EnvSpec) -> int:
     ALE game has no gymnasium spec to carry it), else its suite's (Atari: 27000 agent steps,
     the ALE's frame limit); 0 when it has none."""
     return (spec.max_episode_steps or int(cfg.get("max_episode_steps") or 0)
-            or int(getattr(_suite(cfg), "TIME_LIMIT", 0)))
+            or int(_suite(cfg).TIME_LIMIT))
 
 
 def make_mc_env(cfg, seed: int, horizon: int) -> gym.Env:
@@ -108,7 +109,7 @@ def check_action_space(cfg) -> None:
     suite of one kind of action says which (ACTION_TYPE); a gymnasium id's env is built once
     here and closed (an env.id of another kind under env=pendulum)."""
     suite = _suite(cfg)
-    kind = getattr(suite, "ACTION_TYPE", None)
+    kind = suite.ACTION_TYPE
     if kind is not None:
         _action_kind(cfg, gym.spaces.Box(-1, 1) if kind == "continuous" else gym.spaces.Discrete(2))
         return

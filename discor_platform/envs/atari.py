@@ -21,6 +21,8 @@ from discor_platform.config.errors import ConfigError, require_choice, require_m
 ACTION_TYPE = "discrete"  # the only kind this suite has (envs.check_action_space)
 
 HAS_SUCCESS = False
+MULTI_TASK = False
+prepare = None  # no once-per-run work (MT50's goal sampling is metaworld_mt's)
 TIME_LIMIT = 27_000  # agent steps (108k frames at frame_skip 4), Dopamine's limit
 
 

@@ -14,6 +14,9 @@ from discor_platform.config.errors import require_choice, require_module
 ACTION_TYPE = "continuous"  # the only kind this suite has (envs.check_action_space)
 
 HAS_SUCCESS = True
+MULTI_TASK = False
+TIME_LIMIT = 0  # no limit of its own: the env's (or env.max_episode_steps)
+prepare = None  # no once-per-run work (MT50's goal sampling is metaworld_mt's)
 
 
 def task_names():

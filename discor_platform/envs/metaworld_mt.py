@@ -23,6 +23,7 @@ from discor_platform.envs.metaworld import SeededGoals
 ACTION_TYPE = "continuous"  # the only kind this suite has (envs.check_action_space)
 
 HAS_SUCCESS = True
+TIME_LIMIT = 0  # no limit of its own: the env's (or env.max_episode_steps)
 MULTI_TASK = True
 BENCHMARKS = {"MT10": "MT10_V3", "MT50": "MT50_V3"}
 

@@ -13,6 +13,9 @@ from discor_platform.tabular import MDP_NAMES, build_mdp
 ACTION_TYPE = "discrete"  # the only kind this suite has (envs.check_action_space)
 
 HAS_SUCCESS = False
+MULTI_TASK = False
+TIME_LIMIT = 0  # no limit of its own: the env's (or env.max_episode_steps)
+prepare = None  # no once-per-run work (MT50's goal sampling is metaworld_mt's)
 
 
 class TabularEnv(gym.Env):
