@@ -17,6 +17,7 @@ class RewardWeighted(Uniform):
     """w proportional to 1 + strength |r| over the batch (sampling stays uniform)."""
     equal_weights = False
     fusable = False
+    keys = ("strength",)  # its yaml's own keys: any other is refused, as a schema's are
 
     @classmethod
     def check(cls, w, source):  # its own keys' ranges, read by validation like a schema's
@@ -72,6 +73,9 @@ def test_the_plugin_class_says_what_it_supports(tmp_path):
     neg = cli(TINY + args + ["algo.weighting.strength=-1"], tmp_path, env=env, check=False)
     assert neg.returncode == 2 and "Traceback" not in neg.stderr
     assert neg.stderr.strip().splitlines()[-1].endswith("algo.weighting.strength must be >= 0, got -1")
+    typo = cli(TINY + args + ["+algo.weighting.strenght=3"], tmp_path, env=env, check=False)
+    assert typo.returncode == 2 and "Traceback" not in typo.stderr
+    assert "unknown key 'algo.weighting.strenght' (did you mean 'strength'?)" in typo.stderr, typo.stderr
     assert not (tmp_path / "results").exists()  # refused before anything was written
 
 

@@ -17,8 +17,13 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
     """Every key must be a field of the node's schema; catches `+typo=` additions too."""
     schema = OmegaConf.get_type(node)
     if not dataclasses.is_dataclass(schema):
-        if "_target_" in node:
-            return  # a plug-in's node (its yaml names the class): its keys are the class's to read
+        if "_target_" in node:  # a plug-in's node (its yaml names the class): the keys its class declares
+            keys = _schema(node).keys
+            fields = None if keys is None else {"_target_", "name", *keys}
+            for key in node.keys() if fields is not None else ():
+                if key not in fields:
+                    raise ConfigError(unknown_key(f"{path}.{key}", fields, where=path))
+            return
         raise ConfigError(f"config node '{path or '<root>'}' has no schema; its yaml must name one in its defaults")
     fields = {f.name for f in dataclasses.fields(schema)}
     for key in node.keys():

@@ -17,6 +17,7 @@ class Weighting:
     needs_model = False     # it reads a tabular MDP's exact model
     on_device = False       # replay/device.py can sample it on the learner's device
     fusable = False         # seeds= can train it for several seeds in one process
+    keys = None             # the keys its yaml may hold besides _target_ and name (None: not checked)
     # What the loop reads of every distribution
     equal_weights = False   # all weights 1/B: the loop logs equal weights' statistics, uncomputed
     fuse = None             # classmethod(singles, agent) fusing K seeds' (agents/fused.py), or None

@@ -53,6 +53,7 @@ class ExactWeighting:
     needs_model = False
     on_device = False
     fusable = False
+    keys = None             # the keys its yaml may hold besides _target_ and name (None: not checked)
     equal_weights = False  # the weights vary over (s, a): the loop computes their statistics
     refit = None           # weights that do not depend on the fit in progress
     error_estimate = None  # () -> its estimate of |Q_k - Q*| over (s, a), for the evaluator (DisCor)
