@@ -97,6 +97,7 @@ EXACT_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sourc
 SAMPLED_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("online",))
 DEVICE_REPLAY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.on_device)
 FUSED_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.fusable)
+MODEL_FREE_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if not c.needs_model and "online" in c.sources)
 
 
 def _schema(node):
@@ -139,7 +140,8 @@ def check_sources(cfg: DictConfig) -> None:
     caps = _schema(w)
     if caps.needs_model:
         _require(tabular, f"algo/weighting={w.name} needs the exact model of a tabular MDP (Q*, d^pi or state "
-                          f"counts), but env={env.name} has none; valid choices here: uniform, per, discor")
+                          f"counts), but env={env.name} has none; valid choices here: "
+                          f"{', '.join(MODEL_FREE_WEIGHTINGS)}")
     if "online" not in caps.sources:
         _require(source == "exact", f"algo/weighting={w.name} (a mixture of past on-policy visitations) is "
                                     "exact mode only (algo=fqi trainer=exact); in sampled mode the replay buffer "
@@ -208,7 +210,8 @@ def check_seeds(cfg: DictConfig) -> None:
         _require(len(set(seeds)) == len(seeds), f"seeds={list(seeds)} repeats a seed")
     algo = cfg.algo
     _require(_schema(algo).fusable,
-             f"seeds= trains several seeds in one process for the SAC and DQN agents; "
+             f"seeds= trains several seeds in one process for the "
+             f"{' and '.join(a.upper() for a in _algos('fusable'))} agents; "
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
     _require(_schema(algo.weighting).fusable,
              f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")
