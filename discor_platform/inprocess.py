@@ -37,5 +37,7 @@ def build_loop(cfg: DictConfig, root: Path, seeds: int = 0, threads: int = 1) ->
         run_dir = Path(root) / str(one.seed)
         run_dir.mkdir(parents=True)
         lanes.append(build_lane(one, run_dir, RunInfo(run_dir / "run.json"), {}, threads))
+    if cfg.trainer.source == "exact":  # exact mode's own loop, one seed
+        return lanes[0].trainer, lanes
     loop = OnlineLoop([lane.trainer for lane in lanes], fused=bool(seeds))
     return loop, lanes

@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from discor_platform.analysis.collect import collect  # noqa: E402
 from discor_platform.analysis.compare import censored_slower, welch  # noqa: E402
 from discor_platform.analysis.solve import solved_at  # noqa: E402
-from discor_platform.rundir import ADDED_LATER, ran_as  # noqa: E402
+from discor_platform.config.history import ADDED_LATER, ran_as  # noqa: E402
 
 HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent
 K0 = 150  # row 7: Theorem 3.2 holds for k >= k0; the second half of the 300 iterations
@@ -48,7 +48,7 @@ def runs_of(exp: str) -> list:
 
 def _matches(run, selector: dict) -> bool:
     """Every selected key has its value; a key added to the config after the run was made counts
-    with the value the run ran as (rundir.ADDED_LATER)."""
+    with the value the run ran as (config/history.py's ADDED_LATER)."""
     def value_of(key):
         if key in run.config:
             return run.config[key]

@@ -8,6 +8,7 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from discor_platform.online_loop import OnlineLoop
 from discor_platform.__main__ import config_dir
 from discor_platform.config.schema import PERConfig, register
 from discor_platform.config.errors import ConfigError
@@ -197,7 +198,7 @@ def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatc
     t.source.start()
     while t.step <= cfg.trainer.warmup_steps + 5:
         t.collect()
-    t.replay.flush()  # as Trainer.advance does before the learning steps
+    t.replay.flush()  # as OnlineLoop.advance does before the learning steps
 
     def host_read(*a, **k):
         raise AssertionError("a learning step read a tensor back to the host")
@@ -205,7 +206,7 @@ def test_a_learning_step_reads_nothing_back_from_the_device(tmp_path, monkeypatc
     for name in ("item", "cpu", "numpy", "tolist", "__float__", "__int__", "__bool__", "__index__"):
         monkeypatch.setattr(torch.Tensor, name, host_read)
     updates = t.updates
-    t._learn(t.step - 4)  # four updates owed
+    OnlineLoop([t], fused=False)._learn(t.step - 4)  # four updates owed
     monkeypatch.undo()
     assert t.updates == updates + 4
     lane.close()

@@ -46,7 +46,7 @@ def _parts(algo, env):
 
 
 def _step(agent, weighting, idx, batch):
-    """Trainer._learn's step: weights, the update, what the distribution observes."""
+    """OnlineLoop._learn's step for one seed: weights, the update, what the distribution observes."""
     weights = weighting.weights(idx, batch, agent)
     info = agent.update(batch, weights)
     info.update(weighting.observe(idx, batch, info, agent))

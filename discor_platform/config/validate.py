@@ -143,9 +143,9 @@ def check_sources(cfg: DictConfig) -> None:
                           f"counts), but env={env.name} has none; valid choices here: "
                           f"{', '.join(MODEL_FREE_WEIGHTINGS)}")
     if "online" not in caps.sources:
-        _require(source == "exact", f"algo/weighting={w.name} (a mixture of past on-policy visitations) is "
-                                    "exact mode only (algo=fqi trainer=exact); in sampled mode the replay buffer "
-                                    "is algo/weighting=uniform")
+        what = " (a mixture of past on-policy visitations)" if w.name == "replay" else ""
+        _require(source == "exact", f"algo/weighting={w.name}{what} is exact mode only (algo=fqi trainer=exact); in "
+                                    "sampled mode the replay buffer is algo/weighting=uniform")
     if "exact" not in caps.sources:
         _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
                                      "algo/weighting=uniform")

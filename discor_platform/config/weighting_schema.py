@@ -19,8 +19,8 @@ class WeightingConfig:
     it needs and supports (config/validate.py reads them; they are not config keys)."""
     name: str = MISSING
     needs_model: ClassVar[bool] = False   # defined through a tabular MDP's exact model (Q*, d^pi)
-    # trainer.source it may run with: a plug-in class (its yaml's _target_) both; a schema here the
-    # modes it names a class for (derived below, from online_class and exact_class)
+    # trainer.source it may run with: the modes it names a class for (derived below, from
+    # online_class and exact_class); a plug-in's is its base class's (weighting/base.py, exact.py)
     sources: ClassVar[Tuple[str, ...]] = ("exact", "online")
     on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
     fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused

@@ -18,6 +18,7 @@ from omegaconf import OmegaConf
 
 from discor_platform.metrics import WEIGHT_STATS
 
+
 def implementation(cfg, source: str):
     """The class that implements the distribution ``cfg`` under trainer.source ``source``: the
     class its yaml's ``_target_`` names (a distribution from outside the package, Hydra's

@@ -71,9 +71,6 @@ class DisCor(fused.Fusable, Weighting):
     def on_add(self, idx: np.ndarray) -> None:
         """The training distribution is a re-weighting of uniform replay: nothing to track."""
 
-    def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
-        return replay.sample_uniform(rng, batch_size)
-
     def _delta(self, model, obs, action) -> torch.Tensor:
         return self.output(model(obs, action))  # [n_critics, B]
 

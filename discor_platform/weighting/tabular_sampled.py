@@ -47,7 +47,7 @@ class StateIndex:
 class TabularSampled(Weighting):
     """What the three share: the buffer's state-action counts mu, uniform draws, and (Q_k, pi_k,
     d^{pi_k}) from the agent's target network. Each subclass is one distribution's weights."""
-    visitation = False  # its weights need d^{pi_k} (a T-step rollout per target copy)
+    needs_visitation = False  # its weights need d^{pi_k} (a T-step rollout per target copy)
 
     @classmethod
     def build(cls, cfg, *, agent, mdp, replay, device, **parts):
@@ -69,16 +69,13 @@ class TabularSampled(Weighting):
         self.slot_sa[idx] = sa
         np.add.at(self.counts, sa, 1)
 
-    def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
-        return replay.sample_uniform(rng, batch_size)
-
     def _tables(self):
         """(Q_k, pi_k, d^{pi_k}) from the agent's target network, recomputed when it is copied."""
         version = self.agent.target_version
         if version != self._version:
             Q = self.agent.q_table(self.mdp.features, target=True)
             pi = boltzmann(Q, self.agent.temperature)
-            d = visitation(self.mdp, pi).ravel() if self.visitation else None
+            d = visitation(self.mdp, pi).ravel() if self.needs_visitation else None
             self._version, self._cache = version, (Q, pi, d)
         return self._cache
 
@@ -87,9 +84,6 @@ class TabularSampled(Weighting):
 
     def _normalised(self, w: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(w / w.sum(), dtype=torch.float32, device=self.device)
-
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
-        return {}
 
     def state_dict(self) -> dict:
         return {"counts": torch.from_numpy(self.counts.copy()), "slot_sa": torch.from_numpy(self.slot_sa.copy()),
@@ -109,7 +103,7 @@ class UniformSASampled(TabularSampled):
 
 class OnPolicySampled(TabularSampled):
     """onpolicy: w_i proportional to d^{pi_k}(s_i, a_i) / mu(s_i, a_i)."""
-    visitation = True
+    needs_visitation = True
 
     def weights(self, idx, batch, agent) -> torch.Tensor:
         d = self._tables()[2]
