@@ -20,14 +20,14 @@ ONLINE = {  # every online distribution and agent, as a run builds them
     "dqn discor_oracle": ["env=grid16randomobs", "algo=dqn", "algo/weighting=discor_oracle"],
 }
 EXACT = [name for name, schema in WEIGHTING_SCHEMAS.items() if schema.exact_class is not None]
+FUSABLE = ("sac uniform", "sac per", "sac discor", "dqn discor")  # the tabular ones train one seed per process
+RUNS = [(case, 0) for case in ONLINE] + [(case, 2) for case in FUSABLE]
 
 
-@pytest.mark.parametrize("case", list(ONLINE))
-@pytest.mark.parametrize("seeds", [0, 2])
+@pytest.mark.parametrize("case,seeds", RUNS, ids=[f"{c} seeds={k}" for c, k in RUNS])
 def test_every_online_part_satisfies_its_protocol(tmp_path, case, seeds):
     cfg = compose_run(TINY + ONLINE[case])
-    if seeds and not WEIGHTING_SCHEMAS[cfg.algo.weighting.name].fusable:
-        pytest.skip("trained one seed per process")
+    assert WEIGHTING_SCHEMAS[cfg.algo.weighting.name].fusable == (case in FUSABLE)
     loop, lanes = build_loop(cfg, tmp_path, seeds)
     try:
         assert isinstance(loop, p.DrivenLoop)
