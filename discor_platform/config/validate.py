@@ -19,10 +19,10 @@ def check_known_keys(node: DictConfig, path: str = "") -> None:
     if not dataclasses.is_dataclass(schema):
         if "_target_" in node:  # a plug-in's node (its yaml names the class): the keys its class declares
             keys = _schema(node).keys
-            fields = None if keys is None else {"_target_", "name", *keys}
-            for key in node.keys() if fields is not None else ():
-                if key not in fields:
-                    raise ConfigError(unknown_key(f"{path}.{key}", fields, where=path))
+            fields = {"_target_", "name", *(keys or ())}
+            unknown = [key for key in node.keys() if key not in fields] if keys is not None else []
+            if unknown:
+                raise ConfigError(unknown_key(f"{path}.{unknown[0]}", fields, where=path))
             return
         raise ConfigError(f"config node '{path or '<root>'}' has no schema; its yaml must name one in its defaults")
     fields = {f.name for f in dataclasses.fields(schema)}
