@@ -39,6 +39,9 @@ import time
 import traceback
 from pathlib import Path
 
+from gpu_accept_measures import Measures
+from gpu_accept_tools import _count, _differences, _has, _summary, _wait_for, install_wheels
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 NEEDED = ("hydra-core", "omegaconf", "gymnasium", "numpy", "pandas", "tqdm", "pyyaml")
@@ -46,17 +49,7 @@ OPTIONAL = ("mujoco", "metaworld", "ale-py")  # HalfCheetah, MT10, Pong: their s
 SMOKE = ["experiment=smoke", "trainer.progress_bar=false", "threads=1"]
 
 
-def install_wheels(wheels: Path) -> dict:
-    """The carried wheels, installed offline into a folder beside them; returns the environment
-    the CLI's subprocesses need (that folder and this checkout on PYTHONPATH)."""
-    site = Path(tempfile.gettempdir()) / "gpu_accept_site"
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-index", "--no-deps", "--no-compile",
-                    "--upgrade", "--target", str(site), *map(str, sorted(wheels.glob("*.whl")))], check=True)
-    sys.path[:0] = [str(site), str(REPO)]
-    return {"PYTHONPATH": os.pathsep.join([str(site), str(REPO), os.environ.get("PYTHONPATH", "")])}
-
-
-class Accept:
+class Accept(Measures):
     def __init__(self, device: str, smoke: bool, env: dict):
         self.device, self.smoke = device, smoke
         self.cuda = device.startswith("cuda")
@@ -232,119 +225,7 @@ class Accept:
                 out[f"{first} -> {then}"] = "finished" + (" (resumed)" if "resuming" in resumed.stdout else "")
         return out
 
-    def memory(self) -> dict:
-        if not self.cuda:
-            return {"skip": "needs CUDA"}
-        import numpy as np
-        import torch
-
-        from discor_platform.replay.device_frames import DeviceFrameReplay
-        from discor_platform.replay.frames import FrameReplay
-
-        torch.cuda.synchronize()
-        base = torch.cuda.memory_allocated()
-        replay = DeviceFrameReplay(FrameReplay(1_000_000, (4, 84, 84), (), np.int64), torch.device(self.device), 0)
-        torch.cuda.synchronize()
-        gb = (torch.cuda.memory_allocated() - base) / 1e9
-        del replay
-        torch.cuda.empty_cache()
-        assert 7.4 <= gb <= 7.8, f"{gb:.2f} GB"
-        return {"1M-frame device replay": f"{gb:.2f} GB"}
-
-    def speed(self) -> dict:
-        import torch
-
-        from discor_platform.config.schema import register
-
-        sys.path.insert(0, str(HERE))
-        import update_speed  # noqa: E402 - benchmarks/ beside this file
-
-        register()
-        update_speed.DEVICE = torch.device(self.device)
-        n = 5 if self.smoke else 200 if self.cuda else 50  # the CPU form: the same figures, fewer repeats
-        variants = [("sac", "fp32", False, 1), ("discor_sac", "fp32", False, 1), ("sac", "fp32", False, 4),
-                    ("sac", "fp32", False, 8), ("sac", "bf16", False, 1), ("sac", "fp32", True, 1)]
-        if self.smoke:
-            variants = variants[:3]
-        out = {}
-        for algo, precision, compiled, seeds in variants:
-            step, k = update_speed.build(algo, precision, compiled, seeds, device_replay=True)
-            for _ in range(3):
-                step()  # warm-up: compile, lazy state
-            times = [update_speed.timed(step, n) for _ in range(3)]
-            name = f"{algo} {precision}{' compile' if compiled else ''} seeds={seeds}"
-            out[f"ms per learning step: {name}"] = round(1e3 * sorted(times)[1], 3)
-        out["kernels per SAC learning step"] = _kernels(update_speed, self.cuda)
-        if not self.smoke:
-            out.update(self._end_to_end())
-        return out
-
-    def _end_to_end(self) -> dict:
-        sys.path.insert(0, str(HERE))
-        import fused_seeds  # noqa: E402
-
-        out = {}
-        for env, seeds, need in (("halfcheetah", 1, "mujoco"), ("halfcheetah", 8, "mujoco"), ("mt10", 1, "metaworld")):
-            if not _has(need):
-                out[f"env steps/s {env} seeds={seeds}"] = f"skip: {need} is not installed"
-                continue
-            per_seed = fused_seeds.rate("sac" if env != "mt10" else "discor_sac", 2000 if self.cuda else 400, seeds,
-                                        "fp32", env, device=self.device)
-            out[f"env steps/s {env} seeds={seeds} (all seeds)"] = round(per_seed * seeds, 1)
-        return out
-
     SECTIONS = ("preflight", "no_sync", "cli_runs", "determinism", "resume", "cross_device", "memory", "speed")
-
-
-def _has(module: str) -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec(module) is not None
-
-
-def _wait_for(ready, timeout=300.0) -> None:
-    t0 = time.time()
-    while not ready():
-        if time.time() - t0 > timeout:
-            raise TimeoutError("no checkpoint appeared")
-        time.sleep(0.05)
-
-
-def _differences(a, b, torch, path="agent") -> list:
-    if isinstance(a, torch.Tensor):
-        return [] if torch.equal(a.cpu(), b.cpu()) else [path]
-    if isinstance(a, dict):
-        if a.keys() != b.keys():
-            return [path]
-        return [d for k in a for d in _differences(a[k], b[k], torch, f"{path}.{k}")]
-    if isinstance(a, (list, tuple)):
-        return [d for i, (x, y) in enumerate(zip(a, b)) for d in _differences(x, y, torch, f"{path}[{i}]")]
-    return [] if a == b else [path]
-
-
-def _count(a, torch) -> int:
-    if isinstance(a, torch.Tensor):
-        return 1
-    if isinstance(a, dict):
-        return sum(_count(v, torch) for v in a.values())
-    if isinstance(a, (list, tuple)):
-        return sum(_count(v, torch) for v in a)
-    return 0
-
-
-def _kernels(update_speed, cuda: bool):
-    """Device kernels launched by one SAC learning step (CPU: the operators run)."""
-    from torch.profiler import ProfilerActivity, profile
-
-    step, _ = update_speed.build("sac", "fp32", False, 1, device_replay=True)
-    step()
-    activity = ProfilerActivity.CUDA if cuda else ProfilerActivity.CPU
-    with profile(activities=[activity]) as prof:
-        step()
-    events = prof.key_averages()
-    if cuda:
-        return sum(e.count for e in events if e.device_type.name == "CUDA")
-    return sum(e.count for e in events if e.key.startswith("aten::"))
 
 
 def main() -> int:
@@ -376,17 +257,6 @@ def main() -> int:
     (a.out / "accept.json").write_text(json.dumps(report, indent=2, default=str))
     (a.out / "summary.md").write_text(_summary(report))
     return 1 if any(s["status"] == "FAIL" for s in report["sections"].values()) else 0
-
-
-def _summary(report: dict) -> str:
-    lines = [f"# GPU acceptance on {report['device']}{' (smoke)' if report['smoke'] else ''}: {report['seconds']} s",
-             "", "| section | status | seconds | detail |", "| --- | --- | --- | --- |"]
-    for name, s in report["sections"].items():
-        detail = s["detail"] if s["status"] != "FAIL" else s["detail"].strip().splitlines()[-1]
-        if isinstance(detail, dict):
-            detail = "; ".join(f"{k}: {v}" for k, v in detail.items() if k != "packages")
-        lines.append(f"| {name} | {s['status']} | {s['seconds']} | {str(detail).replace('|', '/')} |")
-    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

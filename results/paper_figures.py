@@ -18,7 +18,7 @@ from scipy import stats  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from verdicts import DISCOR, FQI, HERE, MDPS, ORACLE, _matches, runs_of, w  # noqa: E402
+from record_runs import DISCOR, FQI, HERE, MDPS, ORACLE, _matches, per_seed, runs_of, w  # noqa: E402
 
 from discor_platform.analysis.solve import solved_at  # noqa: E402
 
@@ -174,7 +174,6 @@ def final_bars(name: str) -> None:
             sel = {**EXACT[m], "algo.alpha": e}
             for g, env in enumerate(groups):
                 envs = MDPS if env.startswith("mean") else [env]
-                from verdicts import per_seed
                 v = per_seed("tabular_exact", sel, "normalized_return_smoothed", "final", envs)
                 x = g + (k - (len(SIX) - 1) / 2) * width
                 if not len(v):

@@ -8,79 +8,15 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional
+from typing import Callable, List, Optional
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from discor_platform.analysis.collect import collect  # noqa: E402
 from discor_platform.analysis.compare import censored_slower, welch  # noqa: E402
 from discor_platform.analysis.solve import solved_at  # noqa: E402
-from discor_platform.config.history import ADDED_LATER, ran_as  # noqa: E402
-
-HERE = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent
-K0 = 150  # row 7: Theorem 3.2 holds for k >= k0; the second half of the 300 iterations
-BUDGET_SHARE = 0.25  # below this share of the paper's budget a row is not tested as stated
-
-MDPS = ["grid16randomobs", "grid16onehot", "grid16smoothobs", "grid16smoothsparse", "grid16randomsparse",
-        "cliffwalk", "sparsegraph", "mountaincar"]
-FQI = {"algo.legacy_rtol_latch": True, "algo.network": "mlp"}
-# DisCor as the paper states it: Delta_0 = 0, tau by App. H.2's moving average, eta 0.005
-DISCOR = {**FQI, "algo.weighting.name": "discor", "algo.weighting.tau_rule": "moving_average",
-          "algo.weighting.delta_init": "zero", "algo.weighting.exact_base": "uniform",
-          "algo.weighting.tau_rate": 0.005, "algo.weighting.fixed_tau": False}
-ORACLE = {**FQI, "algo.weighting.name": "discor_oracle", "algo.weighting.tau_rule": "moving_average",
-          "algo.weighting.tau_rate": 0.005, "algo.weighting.fixed_tau": False}
-
-
-def w(name: str, **extra) -> dict:
-    return {**FQI, "algo.weighting.name": name, **extra}
-
-
-_RUNS: Dict[str, list] = {}
-
-
-def runs_of(exp: str) -> list:
-    if exp not in _RUNS:
-        _RUNS[exp] = [r for r in collect([HERE / exp / "runs"])[0] if r.status == "finished"]
-    return _RUNS[exp]
-
-
-def _matches(run, selector: dict) -> bool:
-    """Every selected key has its value; a key added to the config after the run was made counts
-    with the value the run ran as (config/history.py's ADDED_LATER)."""
-    def value_of(key):
-        if key in run.config:
-            return run.config[key]
-        return ran_as(key, run.config) if key in ADDED_LATER else KeyError
-    return all(value_of(key) == value for key, value in selector.items())
-
-
-def statistic(run, metric: str, stat: str) -> float:
-    ev = run.eval[run.eval[metric].notna()].sort_values("step") if metric in run.eval else None
-    if ev is None or ev.empty:
-        return np.nan
-    values = ev[metric].to_numpy(float)
-    if stat == "final":
-        return float(values[-1])
-    if stat == "mean":
-        return float(values.mean())
-    if stat == "late":  # k >= K0
-        return float(values[ev["step"].to_numpy() >= K0].mean())
-    raise ValueError(stat)
-
-
-def per_seed(exp: str, selector: dict, metric: str, stat: str, envs: List[str]) -> np.ndarray:
-    """Each seed's mean over ``envs`` of the statistic (seeds missing an env are left out)."""
-    by_seed: Dict[int, Dict[str, float]] = {}
-    for r in runs_of(exp):
-        env = r.label["env"]
-        if env in envs and _matches(r, selector):
-            seed = int(r.label["seed"])
-            if env in by_seed.setdefault(seed, {}):
-                raise ValueError(f"{exp}: two runs of seed {seed} on {env} match {selector}")
-            by_seed[seed][env] = statistic(r, metric, stat)
-    return np.array([np.mean([v[e] for e in envs]) for s, v in sorted(by_seed.items()) if set(v) == set(envs)])
+from record_runs import DISCOR, FQI, K0, MDPS, ORACLE, _matches, per_seed, runs_of, w  # noqa: E402
+from replication_table import replication  # noqa: E402
 
 
 @dataclass
@@ -280,40 +216,6 @@ def rows() -> List[Row]:
                              "bound", None, "mc_delta_covers_frac", "final", ["halfcheetah"], ours=True, level=0.95)],
                    as_stated="100k of the paper's 1M environment steps (10%, under the rule's 25%), HalfCheetah only"))
     return out
-
-
-def replication() -> List[str]:
-    """Record runs re-run on this session's CPU (results/replication): each configuration's mean
-    against the record's mean and its 95% t interval, and Welch's interval of the difference."""
-    if not (HERE / "replication" / "runs").is_dir():
-        return []
-    from discor_platform.analysis.compare import welch as _welch
-
-    cpus = sorted({f"{r.info['cpu']['model']} ({r.info['cpu']['torch_cpu_capability']})"
-                   for r in runs_of("replication") if r.info.get("cpu")})
-    out = ["## Replication on another CPU kind", "",
-           f"The record's `tabular_exact` runs (recorded on a CPU that was not named) re-run by today's code on "
-           f"{', '.join(cpus) or 'an unnamed CPU'} (`results/replication`); final smoothed normalised return and "
-           "final value error, entropy 0.01. *consistent*: Welch's 95% interval of the difference contains 0; "
-           "*inside*: the replication's mean lies in the record's 95% t interval (a zero-width interval, every seed "
-           "at the same value, leaves any other value outside).", "",
-           "| MDP | distribution | metric | record (n) [95% t] | replication (n) | replication - record [Welch 95%] | "
-           "consistent | inside |", "|---|---|---|---|---|---|---|---|"]
-    for env in ("grid16randomobs", "grid16randomsparse", "cliffwalk"):
-        for m in ("uniform", "replay", "onpolicy"):
-            for metric in ("normalized_return_smoothed", "value_error"):
-                sel = {**w(m), "algo.alpha": 0.01}
-                rec = per_seed("tabular_exact", sel, metric, "final", [env])
-                rep = per_seed("replication", sel, metric, "final", [env])
-                if not len(rec) or not len(rep):
-                    continue
-                d, one = _welch(rep, rec), _welch(rec)
-                inside = one.lo <= rep.mean() <= one.hi
-                consistent = d.outcome(">") == "unresolved"
-                out.append(f"| {env} | {m} | {metric} | {rec.mean():.3f} ({len(rec)}) [{one.lo:.3f}, {one.hi:.3f}] | "
-                           f"{rep.mean():.3f} ({len(rep)}) | {d} | {'yes' if consistent else 'no'} | "
-                           f"{'inside' if inside else 'outside'} |")
-    return out + [""]
 
 
 def main() -> None:
