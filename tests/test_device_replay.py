@@ -17,8 +17,7 @@ from discor_platform.config.validate import validate
 from discor_platform.logging.metadata import RunInfo
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.replay.ring import ReplayBuffer
-from discor_platform.weighting.per import PER
-from discor_platform.weighting.per_device import DevicePER
+from discor_platform.weighting.per import PER, DevicePER
 from discor_platform.replay.device_frames import DeviceFrameReplay
 
 CPU = torch.device("cpu")

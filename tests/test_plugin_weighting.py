@@ -16,7 +16,6 @@ from discor_platform.weighting.uniform import Uniform
 class RewardWeighted(Uniform):
     """w proportional to 1 + strength |r| over the batch (sampling stays uniform)."""
     equal_weights = False
-    fusable = False
     keys = ("strength",)  # its yaml's own keys: any other is refused, as a schema's are
 
     @classmethod

@@ -8,6 +8,7 @@ from discor_platform.config.schema import WEIGHTING_SCHEMAS
 from discor_platform.inprocess import build_loop, compose_run
 from discor_platform.lane import build_lane
 from discor_platform.logging.metadata import RunInfo
+from discor_platform.weighting import implementation
 
 TINY = ["experiment=smoke", "threads=1", "trainer.progress_bar=false"]
 ONLINE = {  # every online distribution and agent, as a run builds them
@@ -27,7 +28,7 @@ RUNS = [(case, 0) for case in ONLINE] + [(case, 2) for case in FUSABLE]
 @pytest.mark.parametrize("case,seeds", RUNS, ids=[f"{c} seeds={k}" for c, k in RUNS])
 def test_every_online_part_satisfies_its_protocol(tmp_path, case, seeds):
     cfg = compose_run(TINY + ONLINE[case])
-    assert WEIGHTING_SCHEMAS[cfg.algo.weighting.name].fusable == (case in FUSABLE)
+    assert implementation(cfg.algo.weighting, "online").fusable == (case in FUSABLE)
     loop, lanes = build_loop(cfg, tmp_path, seeds)
     try:
         assert isinstance(loop, p.DrivenLoop)

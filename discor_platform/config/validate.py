@@ -91,13 +91,27 @@ def _algos(capability: str):
     return [name for name, c in ALGO_SCHEMAS.items() if getattr(c, capability)]
 
 
-# What each algorithm and distribution supports is said beside its schema (config/*_schema.py's
-# ClassVars); these lists are read from there.
+# Which built-in distributions run in one mode only, from the classes their schemas name
 EXACT_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("exact",))
 SAMPLED_ONLY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.sources == ("online",))
-DEVICE_REPLAY_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.on_device)
-FUSED_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if c.fusable)
-MODEL_FREE_WEIGHTINGS = tuple(n for n, c in WEIGHTING_SCHEMAS.items() if not c.needs_model and "online" in c.sources)
+
+
+def _weightings(has) -> str:
+    """The built-in online distributions whose class ``has(cls)`` (the capability flags live on the
+    classes, which import torch: read when a message lists them, not at import)."""
+    from hydra.utils import get_class
+
+    return ", ".join(n for n, c in WEIGHTING_SCHEMAS.items() if c.online_class and has(get_class(c.online_class)))
+
+
+def _implementation(w, source: str):
+    """The class that implements distribution ``w`` under ``source``: its ClassVars say what it needs
+    and supports (a plug-in's is checked to be a distribution first, in one line)."""
+    if w.get("_target_") is not None:
+        return _schema(w)
+    from discor_platform.weighting import implementation
+
+    return implementation(w, source)
 
 
 def _schema(node):
@@ -137,18 +151,18 @@ def check_sources(cfg: DictConfig) -> None:
         _require(algo == "fqi" and source == "exact",
                  "exact mode is algo=fqi with trainer=exact (both); for sampled mode on a tabular env use "
                  "algo=dqn|per_dqn|discor_dqn with the default trainer")
-    caps = _schema(w)
-    if caps.needs_model:
-        _require(tabular, f"algo/weighting={w.name} needs the exact model of a tabular MDP (Q*, d^pi or state "
-                          f"counts), but env={env.name} has none; valid choices here: "
-                          f"{', '.join(MODEL_FREE_WEIGHTINGS)}")
-    if "online" not in caps.sources:
+    sources = _schema(w).sources
+    if "online" not in sources:
         what = " (a mixture of past on-policy visitations)" if w.name == "replay" else ""
         _require(source == "exact", f"algo/weighting={w.name}{what} is exact mode only (algo=fqi trainer=exact); in "
                                     "sampled mode the replay buffer is algo/weighting=uniform")
-    if "exact" not in caps.sources:
+    if "exact" not in sources:
         _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
                                      "algo/weighting=uniform")
+    if _implementation(w, source).needs_model:
+        _require(tabular, f"algo/weighting={w.name} needs the exact model of a tabular MDP (Q*, d^pi or state "
+                          f"counts), but env={env.name} has none; valid choices here: "
+                          f"{_weightings(lambda c: not c.needs_model)}")
 
 
 def _tabular_envs():
@@ -182,9 +196,9 @@ def device_replay_unsupported(cfg: DictConfig) -> str | None:
     """Why this run's replay cannot live on the learner's device (None: it can)."""
     if cfg.trainer.source == "exact":
         return "exact mode (trainer=exact) has no replay buffer"
-    if not _schema(cfg.algo.weighting).on_device:
+    if not _implementation(cfg.algo.weighting, "online").on_device:
         return (f"algo.weighting={cfg.algo.weighting.name} samples on the host; on the device: "
-                f"{', '.join(DEVICE_REPLAY_WEIGHTINGS)}")
+                f"{_weightings(lambda c: c.on_device)}")
     return None
 
 
@@ -213,8 +227,9 @@ def check_seeds(cfg: DictConfig) -> None:
              f"seeds= trains several seeds in one process for the "
              f"{' and '.join(a.upper() for a in _algos('fusable'))} agents; "
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
-    _require(_schema(algo.weighting).fusable,
-             f"seeds= supports the weightings {', '.join(FUSED_WEIGHTINGS)}; got algo.weighting={algo.weighting.name}")
+    _require(_implementation(algo.weighting, cfg.trainer.source).fusable,
+             f"seeds= supports the weightings {_weightings(lambda c: c.fusable)}; got "
+             f"algo.weighting={algo.weighting.name}")
 
 
 def validate(cfg: DictConfig) -> None:

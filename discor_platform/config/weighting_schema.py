@@ -1,6 +1,7 @@
 """The structured-config schemas of the training distributions (algo/weighting): the yaml
-files under conf/algo/weighting/ hold values, these hold types, and each class's ClassVars
-say what that distribution needs and supports. Every knob is documented here once."""
+files under conf/algo/weighting/ hold values, these hold types and ranges, and each names the
+classes that implement it, whose ClassVars say what it needs and supports (weighting/base.py).
+Every knob is documented here once; a schema defined here is registered by its ``name``."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,15 +16,13 @@ from discor_platform.config.errors import require
 
 @dataclass
 class WeightingConfig:
-    """The training distribution: how batches are drawn and weighted. The ClassVars say what
-    it needs and supports (config/validate.py reads them; they are not config keys)."""
+    """The training distribution: how batches are drawn and weighted. The ClassVars name the
+    classes that implement it (they are not config keys); what it needs and supports (a tabular
+    model, the device replay, fused seeds) is said by those classes (weighting/base.py)."""
     name: str = MISSING
-    needs_model: ClassVar[bool] = False   # defined through a tabular MDP's exact model (Q*, d^pi)
     # trainer.source it may run with: the modes it names a class for (derived below, from
     # online_class and exact_class); a plug-in's is its base class's (weighting/base.py, exact.py)
     sources: ClassVar[Tuple[str, ...]] = ("exact", "online")
-    on_device: ClassVar[bool] = False     # replay/device.py samples it on the learner's device
-    fusable: ClassVar[bool] = False       # seeds= trains it with the seeds' networks fused
     # The classes that implement it (module.Class, built by their ``build``): in the online
     # loop (sampled mode) and in exact-mode FQI; None where ``sources`` leaves that mode out.
     online_class: ClassVar[Optional[str]] = None
@@ -43,8 +42,6 @@ class WeightingConfig:
 class UniformWeightingConfig(WeightingConfig):
     """Standard replay: uniform sampling, every weight 1/B."""
     name: str = "uniform"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.uniform.Uniform"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactUniform"
 
@@ -55,10 +52,8 @@ class PERConfig(WeightingConfig):
     (algo=fqi) it is Fu et al.'s PER-like weighting instead: w proportional to |f - y| over
     all (s, a), exponent 1, no importance correction; these fields are then unused."""
     name: str = "per"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
-    # PER, or DevicePER (priorities on the device) beside a DeviceReplay: DevicePER.build chooses
-    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.per_device.DevicePER"
+    # its priorities on the device (DevicePER) beside a DeviceReplay: PER.build chooses
+    online_class: ClassVar[Optional[str]] = "discor_platform.weighting.per.PER"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactPER"
     alpha: float = 0.6            # priority = (|delta| + eps)^alpha
     beta0: float = 0.4            # importance-weight exponent at the start
@@ -82,8 +77,6 @@ class PERConfig(WeightingConfig):
 class DisCorConfig(WeightingConfig):
     """DisCor (Kumar et al. 2020, Algorithm 3): weights exp(-gamma (1-d) Delta_bar(s', a') / tau)."""
     name: str = "discor"
-    on_device: ClassVar[bool] = True
-    fusable: ClassVar[bool] = True
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.discor.DisCor"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactDisCor"
     tau_init: float = 10.0
@@ -146,11 +139,8 @@ class DisCorOracleConfig(DisCorConfig):
     """DisCor with the true error |Q_k - Q*| in place of Delta_k (tabular only: needs Q*).
     Exact mode uses tau_init / fixed_tau; the error-model fields are unused."""
     name: str = "discor_oracle"
-    needs_model: ClassVar[bool] = True
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.OracleSampled"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ExactOracle"
-    on_device: ClassVar[bool] = False
-    fusable: ClassVar[bool] = False
 
     @classmethod
     def check(cls, w, source: str) -> None:
@@ -162,7 +152,6 @@ class OnPolicyConfig(WeightingConfig):
     """Tabular: d^{pi_k}, the T-step visitation of the current Boltzmann policy (exact mode:
     over all (s, a); sampled mode: batch weights d^{pi_k}(s, a) / mu(s, a))."""
     name: str = "onpolicy"
-    needs_model: ClassVar[bool] = True
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.OnPolicySampled"
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.OnPolicy"
     states_only: bool = False     # w(s, a) = d(s) (Fu et al.'s weight_states_only)
@@ -177,7 +166,6 @@ class UniformSAConfig(WeightingConfig):
     """Tabular sampled mode: Unif(s, a), batch weights 1 / mu(s, a) (the buffer's empirical
     distribution). In exact mode Unif(s, a) is ``uniform``."""
     name: str = "uniform_sa"
-    needs_model: ClassVar[bool] = True
     online_class: ClassVar[Optional[str]] = "discor_platform.weighting.tabular_sampled.UniformSASampled"
 
 
@@ -185,7 +173,6 @@ class UniformSAConfig(WeightingConfig):
 class ReplayMixtureConfig(WeightingConfig):
     """Tabular exact mode: the mean of all past on-policy visitations (an infinite replay)."""
     name: str = "replay"
-    needs_model: ClassVar[bool] = True
     exact_class: ClassVar[Optional[str]] = "discor_platform.weighting.exact.ReplayMixture"
     window: Optional[int] = None  # average only the last N iterations (Fu et al.'s buffer10: 10)
     states_only: bool = False
@@ -195,6 +182,12 @@ class ReplayMixtureConfig(WeightingConfig):
         require(w.window is None or w.window >= 1, f"algo.weighting.window must be >= 1 or null, got {w.window}")
 
 
-WEIGHTING_SCHEMAS = {"uniform": UniformWeightingConfig, "per": PERConfig, "discor": DisCorConfig,
-                     "discor_oracle": DisCorOracleConfig, "onpolicy": OnPolicyConfig,
-                     "replay": ReplayMixtureConfig, "uniform_sa": UniformSAConfig}
+def _by_name(schema):
+    """Every schema derived from ``schema``, by its ``name`` (its yaml's file name), in definition order."""
+    for sub in schema.__subclasses__():
+        yield sub.__dataclass_fields__["name"].default, sub
+        yield from _by_name(sub)
+
+
+# the schemas config/schema.py registers (algo/weighting/<name>_schema): no list to keep by hand
+WEIGHTING_SCHEMAS = dict(_by_name(WeightingConfig))

@@ -25,10 +25,18 @@ def implementation(cfg, source: str):
     convention), else the one its schema names (``online_class`` / ``exact_class``)."""
     from hydra.utils import get_class
 
+    from discor_platform.config.errors import ConfigError
+    from discor_platform.config.schema import WEIGHTING_SCHEMAS
+
     target = cfg.get("_target_")
     if target is None:
         schema = OmegaConf.get_type(cfg)
-        target = schema.online_class if source == "online" else schema.exact_class
+        if schema not in WEIGHTING_SCHEMAS.values():  # a node read back without its schema (a plain dict)
+            schema = WEIGHTING_SCHEMAS.get(str(cfg.get("name")))
+        target = None if schema is None else schema.online_class if source == "online" else schema.exact_class
+        if target is None:
+            raise ConfigError(f"algo.weighting={cfg.get('name')} has no {source}-mode class; valid choices here: "
+                              + ", ".join(n for n, c in WEIGHTING_SCHEMAS.items() if source in c.sources))
     return get_class(str(target))
 
 

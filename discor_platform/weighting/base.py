@@ -9,11 +9,15 @@ from typing import Dict
 import numpy as np
 import torch
 
+# what a class can do that its subclasses do not inherit (Weighting.__init_subclass__)
+CLAIMS = ("on_device", "fusable")
+
 
 class Weighting:
-    # What a distribution from outside the package supports (config/validate.py reads these;
-    # the package's own say theirs on their schema, config/weighting_schema.py)
-    sources = ("online",)   # trainer.source it runs under: the online loop (sampled mode)
+    # What it needs and supports, read by config/validate.py before any compute. A need is
+    # inherited; a "can" (on_device, fusable) is each class's own claim, False unless the class
+    # itself says so (__init_subclass__): a subclass that changes the weights may break it.
+    sources = ("online",)   # trainer.source it runs under (a plug-in's; the package's: its schema's)
     needs_model = False     # it reads a tabular MDP's exact model
     on_device = False       # replay/device.py can sample it on the learner's device
     fusable = False         # seeds= can train it for several seeds in one process
@@ -23,6 +27,11 @@ class Weighting:
     fuse = None             # classmethod(singles, agent) fusing K seeds' (agents/fused.py), or None
     error_values = None     # (obs, action) -> Delta(s, a): the Monte-Carlo check's error column
     error_table = None      # features -> Delta over a tabular MDP's (s, a), for its evaluator
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for claim in CLAIMS:
+            setattr(cls, claim, cls.__dict__.get(claim, False))
 
     @classmethod
     def check(cls, w, source: str) -> None:

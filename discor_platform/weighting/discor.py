@@ -38,6 +38,9 @@ _OUTPUT = {"linear": lambda x: x, "softplus": F.softplus, "relu": F.relu}
 
 
 class DisCor(fused.Fusable, Weighting):
+    on_device = True  # the error model trains beside the agent, on its device and its batches
+    fusable = True    # the seeds' error models stack like the agents' networks (fused_networks)
+
     def __init__(self, cfg, agent, device: torch.device):
         self.cfg = cfg
         self.error_model = agent.make_error_model().to(device)

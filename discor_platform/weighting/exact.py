@@ -47,10 +47,10 @@ def _normalised(w: np.ndarray, device) -> torch.Tensor:
 class ExactWeighting:
     """Weights over the whole table; subclasses choose them. Stateless and learning nothing
     from the fit unless a subclass says otherwise."""
-    # What a distribution from outside the package supports (config/validate.py reads these;
-    # the package's own say theirs on their schema, config/weighting_schema.py)
-    sources = ("exact",)   # trainer.source it runs under: exact-mode FQI
-    needs_model = False
+    # What it needs and supports, read by config/validate.py (weighting/base.py's Weighting says
+    # the same of the online ones). Exact mode has no replay and one seed a run: it can do neither.
+    sources = ("exact",)   # trainer.source it runs under (a plug-in's; the package's: its schema's)
+    needs_model = False    # beyond what every exact-mode fit reads (R, P): Q* or d^pi
     on_device = False
     fusable = False
     keys = None             # the keys its yaml may hold besides _target_ and name (None: not checked)
@@ -96,6 +96,8 @@ def _states_only(d: np.ndarray) -> np.ndarray:
 
 
 class OnPolicy(ExactWeighting):
+    needs_model = True  # d^pi, from the MDP's dynamics
+
     def distribution(self, target) -> torch.Tensor:
         d = visitation(self.mdp, self.policy())
         return _normalised(_states_only(d) if self.cfg.states_only else d, self.device)
@@ -103,6 +105,7 @@ class OnPolicy(ExactWeighting):
 
 class ReplayMixture(ExactWeighting):
     """An infinite (or `window`-long) replay of all past on-policy data, exactly."""
+    needs_model = True  # the past d^pi_j, from the MDP's dynamics
 
     def __init__(self, cfg, agent, mdp, device):
         super().__init__(cfg, agent, mdp, device)
@@ -226,6 +229,7 @@ class ExactDisCor(ExactWeighting):
 
 class ExactOracle(ExactDisCor):
     """DisCor's weights with Delta_k replaced by the true error |Q_k - Q*|."""
+    needs_model = True  # Q*
     oracle = True
 
 

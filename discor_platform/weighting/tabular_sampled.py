@@ -47,6 +47,7 @@ class StateIndex:
 class TabularSampled(Weighting):
     """What the three share: the buffer's state-action counts mu, uniform draws, and (Q_k, pi_k,
     d^{pi_k}) from the agent's target network. Each subclass is one distribution's weights."""
+    needs_model = True        # Q*, d^pi and the states' features: a tabular MDP's exact model
     needs_visitation = False  # its weights need d^{pi_k} (a T-step rollout per target copy)
 
     @classmethod

@@ -7,6 +7,8 @@ from discor_platform.weighting.base import Weighting
 
 
 class Uniform(Weighting):
+    on_device = True      # indices and weights need nothing from the host
+    fusable = True        # the seeds' batches are drawn and weighted alike
     equal_weights = True  # the trainer logs weight_stats' values for equal weights, uncomputed
 
     def __init__(self, cfg=None, **parts):
