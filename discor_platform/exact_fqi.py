@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 from omegaconf import DictConfig
 
 from discor_platform.agents import make_agent
@@ -17,6 +16,7 @@ from discor_platform.envs import make_env, prepare_env, spec_of
 from discor_platform.evaluation.tabular import TabularEvaluator
 from discor_platform.loop import Loop
 from discor_platform.weighting.exact import make_exact_weighting
+from discor_platform import streams
 
 
 class ExactFQI(Loop):
@@ -43,5 +43,5 @@ def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
                                  weighting.error_estimate, weighting.weights_tv_oracle)
     checkpointer, eval_log, train_log, sinks = outputs()
     loop = ExactFQI(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
-                    np.random.default_rng([cfg.seed, 0xDA7A]), sinks, device)
+                    streams.generator(cfg.seed, streams.LEARNER_STREAM), sinks, device)
     return loop, [s.close for s in sinks] + [probe.close]

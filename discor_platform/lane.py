@@ -32,6 +32,7 @@ from discor_platform.replay.ring import ReplayBuffer
 from discor_platform.sources.online import OnlineSource
 from discor_platform.trainer import Trainer
 from discor_platform.weighting import make_weighting
+from discor_platform import streams
 
 
 def _seed_everything(cfg, n_threads: int) -> None:
@@ -128,13 +129,14 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
     prepare_env(cfg.env, cfg.seed, run_dir)
     envs = make_train_vector(cfg.env, cfg.seed)
     spec = spec_of(cfg.env, envs.envs[0])
-    mdp = getattr(envs.envs[0].unwrapped, "mdp", None)  # a tabular MDP's exact model (sampled mode)
+    # a tabular MDP's exact model (sampled mode: envs/tabular.py's env holds it); no other suite has one
+    mdp = envs.envs[0].unwrapped.mdp if cfg.env.suite == "tabular" else None
     agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision, cfg.compile)
-    rng = np.random.default_rng([cfg.seed, 0xDA7A])
+    rng = streams.generator(cfg.seed, streams.LEARNER_STREAM)
     replay = _make_replay(cfg.algo, spec, obs_dtype(envs.single_observation_space))
     if _replay_on_device(cfg, device, replay):
         mirror = DeviceFrameReplay if isinstance(replay, FrameReplay) else DeviceReplay
-        replay = mirror(replay, device, int(np.random.SeedSequence([cfg.seed, 0xDE71CE]).generate_state(1)[0]))
+        replay = mirror(replay, device, streams.episode_seed(cfg.seed, streams.DEVICE_REPLAY_STREAM))
     source = OnlineSource(envs, spec, cfg.seed, rng, NStepAdder(cfg.algo.n_step, cfg.algo.gamma, envs.num_envs),
                           cfg.trainer.warmup_steps)
     weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp)

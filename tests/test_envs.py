@@ -7,7 +7,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from conftest import TINY, cli, run_dirs
-from discor_platform.envs import episode_seed, make_env
+from discor_platform.envs import make_env
+from discor_platform.streams import episode_seed
 
 
 def _env_cfg(**kw):

@@ -48,7 +48,7 @@ def _one_line(err: Exception) -> str:
         value, options = choice.group(1), choice.group(2).split(", ")
         return f"{cause.full_key}={value!r} is not valid{suggest(value, options)}; valid choices: {', '.join(options)}"
     if isinstance(cause, OmegaConfBaseException):
-        key = getattr(cause, "full_key", None)
+        key = cause.full_key  # set (or None) on every OmegaConf error
         first = str(cause).splitlines()[0]
         return f"bad value for '{key}': {first}" if key else first
     lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]

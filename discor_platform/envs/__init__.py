@@ -148,13 +148,6 @@ def spec_of(cfg, env: gym.Env) -> EnvSpec:
     )
 
 
-TRAIN_STREAM, EVAL_STREAM = 0, 1
-
-
-def episode_seed(seed: int, stream: int, *index: int) -> int:
-    """Independent, reproducible seed for one episode: resuming re-creates any episode
-    from its seed and its actions, whatever the env's internal RNG did before."""
-    return int(np.random.SeedSequence([seed, stream, *index]).generate_state(1)[0])
 
 
 def make_train_vector(cfg, seed: int) -> gym.vector.SyncVectorEnv:

@@ -7,9 +7,9 @@ instead: every episode is a function of its seed, which exact resume relies on.
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 
 from discor_platform.config.errors import require_choice, require_module
+from discor_platform import streams
 
 ACTION_TYPE = "continuous"  # the only kind this suite has (envs.check_action_space)
 
@@ -38,18 +38,16 @@ class SeededGoals(gym.Wrapper):
     def __init__(self, env: gym.Env, tasks=None):
         super().__init__(env)
         if tasks is None:
-            sampler = env
-            while not hasattr(sampler, "toggle_sample_tasks_on_reset"):
-                sampler = sampler.env
-            sampler.toggle_sample_tasks_on_reset(False)
-            tasks = sampler.tasks
+            # the wrapper of MetaWorld's that samples tasks, wherever it is in the stack (gymnasium's look-up)
+            env.get_wrapper_attr("toggle_sample_tasks_on_reset")(False)
+            tasks = env.get_wrapper_attr("tasks")
         else:
             env.unwrapped.set_task(tasks[0])
         self._tasks = list(tasks)
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            index = np.random.default_rng([seed, 0x7A5C]).integers(len(self._tasks))
+            index = streams.generator(seed, streams.TASK_STREAM).integers(len(self._tasks))
             self.env.unwrapped.set_task(self._tasks[index])
         return self.env.reset(seed=seed, options=options)
 

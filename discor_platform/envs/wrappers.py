@@ -4,6 +4,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from discor_platform import streams
+
 
 class RewardNoise(gym.Wrapper):
     """Train on r + N(0, std^2) (the paper's Fig. 15 protocol); the clean reward stays in
@@ -17,7 +19,7 @@ class RewardNoise(gym.Wrapper):
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            self._rng = np.random.default_rng([seed, 0x5EED])
+            self._rng = streams.generator(seed, streams.REWARD_NOISE_STREAM)
         return self.env.reset(seed=seed, options=options)
 
     def step(self, action):

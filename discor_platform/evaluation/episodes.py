@@ -11,7 +11,7 @@ from typing import Callable, List
 
 import numpy as np
 
-from discor_platform.envs import EVAL_STREAM, episode_seed
+from discor_platform.streams import EVAL_STREAM, episode_seed
 
 MEAN_TASK = "mean"
 # An evaluation episode this long is said, and said again every as many steps: an env that

@@ -20,11 +20,10 @@ from typing import Callable
 import numpy as np
 import torch
 
-from discor_platform.envs import EVAL_STREAM, episode_seed
+from discor_platform.streams import EVAL_STREAM, MC_STREAM, episode_seed
 from discor_platform.evaluation.error_tracking import mc_error_stats, soft_returns_to_go, tail_steps
 
 PROBE_CHUNK = 256  # (s, a) per forward of the probe (bounds the probe's activations on Atari)
-MC_STREAM = 0x3C  # the policy's draws: a stream of their own
 
 
 class MonteCarloCheck:
@@ -73,7 +72,7 @@ class MonteCarloCheck:
             self._env = self.make_env(self.horizon)
         devices = [self.device] if self.device is not None and torch.device(self.device).type == "cuda" else []
         with torch.random.fork_rng(devices=devices):
-            torch.manual_seed(int(np.random.SeedSequence([self.seed, MC_STREAM, step]).generate_state(1)[0]))
+            torch.manual_seed(episode_seed(self.seed, MC_STREAM, step))
             results = [self._episode(agent, j) for j in range(self.episodes)]
         qs = [q for r in results for q in r[0]]
         if not qs:

@@ -22,7 +22,7 @@ from typing import List
 import numpy as np
 import torch
 
-from discor_platform.envs import EVAL_STREAM, episode_seed
+from discor_platform.streams import EVAL_STREAM, episode_seed
 from discor_platform.evaluation.error_tracking import exact_error_stats
 from discor_platform.tabular.mdp import backup, boltzmann, expected_return, visitation
 

@@ -7,7 +7,8 @@ from typing import List
 import numpy as np
 import torch
 
-from discor_platform.envs import TRAIN_STREAM, episode_seed, obs_dtype, random_actions
+from discor_platform.envs import obs_dtype, random_actions
+from discor_platform.streams import TRAIN_STREAM, episode_seed
 from discor_platform.replay.nstep import NStepAdder
 
 
