@@ -37,10 +37,8 @@ def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
     spec, mdp = spec_of(cfg.env, probe), probe.unwrapped.mdp
     agent = make_agent(cfg.algo, spec, device, cfg.trainer, mdp, cfg.precision, cfg.compile)
     weighting = make_exact_weighting(cfg.algo.weighting, agent, mdp, device)
-    eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)  # noqa: E731
-    evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
-                                 cfg.env.mc_eval_episodes, eval_env, cfg.seed,
-                                 weighting.error_estimate, weighting.weights_tv_oracle)
+    evaluator = TabularEvaluator.of_run(cfg, mdp, spec.tasks[0], agent.temperature, weighting.error_estimate,
+                                        weighting.weights_tv_oracle)
     checkpointer, eval_log, train_log, sinks = outputs()
     loop = ExactFQI(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
                     streams.generator(cfg.seed, streams.LEARNER_STREAM), sinks, device)

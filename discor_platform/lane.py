@@ -142,8 +142,7 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
     weighting = make_weighting(cfg.algo.weighting, agent, replay, cfg.trainer.total_steps, device, mdp)
     eval_env = lambda index=0: make_env(cfg.env, cfg.seed, train=False, index=index)  # noqa: E731
     if mdp is not None:
-        evaluator = TabularEvaluator(mdp, spec.tasks[0], cfg.algo.gamma, agent.temperature, cfg.env.legacy_rollouts,
-                                     cfg.env.mc_eval_episodes, eval_env, cfg.seed, *_error_probes(weighting, mdp))
+        evaluator = TabularEvaluator.of_run(cfg, mdp, spec.tasks[0], agent.temperature, *_error_probes(weighting, mdp))
     else:
         mc_check = None
         if cfg.trainer.mc_value_error and len(spec.tasks) == 1:

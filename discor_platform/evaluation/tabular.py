@@ -22,6 +22,7 @@ from typing import List
 import numpy as np
 import torch
 
+from discor_platform.envs import make_env
 from discor_platform.streams import EVAL_STREAM, episode_seed
 from discor_platform.evaluation.error_tracking import exact_error_stats
 from discor_platform.tabular.mdp import backup, boltzmann, expected_return, visitation
@@ -50,6 +51,16 @@ class TabularEvaluator:
         self.window = deque([0.0] * SMOOTH_WINDOW, maxlen=SMOOTH_WINDOW)
         self.prev = None  # (|Q - Q*|, d^pi, T Q) of the previous evaluation
         self.last_return = float("nan")
+
+    @classmethod
+    def of_run(cls, cfg, mdp, task: str, alpha: float, error_table=None, weights_tv=None) -> "TabularEvaluator":
+        """The evaluator of a run on a tabular MDP, sampled or exact mode: its Monte-Carlo rollouts
+        in evaluation envs of the run's seed."""
+        def eval_env(index=0):
+            return make_env(cfg.env, cfg.seed, train=False, index=index)
+
+        return cls(mdp, task, cfg.algo.gamma, alpha, cfg.env.legacy_rollouts, cfg.env.mc_eval_episodes, eval_env,
+                   cfg.seed, error_table, weights_tv)
 
     def _monte_carlo(self, pi: np.ndarray) -> List[float]:
         """Mean of rollouts of pi in the env, each exactly T steps (as the exact return)."""
