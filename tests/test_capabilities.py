@@ -1,5 +1,5 @@
-"""What each training distribution needs and supports is said by the classes that implement it
-(weighting/base.py, exact.py), not by its schema: the built-ins' flags against the table below
+"""What each training distribution and each agent needs and supports is said by the classes that
+implement it (weighting/base.py, exact.py, agents/), not by its schema: the built-ins' flags against the table below
 (written from what each does: DESIGN.md, tabular.md), a subclass's claims, the class a config
 read back without its schema resolves to, and the PER class a replay gets."""
 import numpy as np
@@ -8,7 +8,7 @@ import torch
 from omegaconf import OmegaConf
 
 from discor_platform.config.errors import ConfigError
-from discor_platform.config.schema import PERConfig, WEIGHTING_SCHEMAS
+from discor_platform.config.schema import ALGO_SCHEMAS, PERConfig, WEIGHTING_SCHEMAS
 from discor_platform.config.weighting_schema import WeightingConfig
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.replay.ring import ReplayBuffer
@@ -73,3 +73,18 @@ def test_per_builds_its_priorities_beside_its_replay():
     beside.on_add(np.arange(4))
     beside.flush()
     assert torch.equal(beside.priority[:5], torch.tensor([1.0, 1, 1, 1, 0], dtype=torch.float64))
+
+
+# agent: (action spaces, fuses seeds, compiles, bf16): DQN's update runs eager, FQI's exact fits in fp32
+AGENTS = {"sac": (("continuous",), True, True, True), "dqn": (("discrete",), True, False, True),
+          "fqi": (("discrete",), False, False, False)}
+
+
+def test_the_agent_flags_are_the_agent_classes():
+    from hydra.utils import get_class
+
+    assert set(ALGO_SCHEMAS) == set(AGENTS)
+    for name, schema in ALGO_SCHEMAS.items():
+        assert not any(hasattr(schema, flag) for flag in ("action_types", "fusable", "compilable", "mixed_precision"))
+        cls = get_class(schema.agent_class)
+        assert (cls.action_types, cls.fusable, cls.compilable, cls.mixed_precision) == AGENTS[name], name

@@ -39,6 +39,11 @@ def weighted_td_loss(q, target, weights, huber: bool):
 
 
 class DQN(fused.Fusable):
+    # what it supports (config/validate.py reads these before any compute)
+    action_types = ("discrete",)
+    fusable = True
+    compilable = False  # its update runs eager
+    mixed_precision = True
     n_critics = 1
     # DisCor's weights and error target both take E_{a'~pi(.|s')} Delta_bar(s', a') exactly:
     # the agent proposes pi(.|s') (one-hot greedy, or Boltzmann with a soft temperature).

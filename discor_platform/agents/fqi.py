@@ -29,6 +29,11 @@ Q_CLIP = 1e5
 
 
 class FQI:
+    # what it supports (config/validate.py reads these before any compute)
+    action_types = ("discrete",)
+    fusable = False          # one seed a process: exact mode's fits are not stacked
+    compilable = False
+    mixed_precision = False  # computes in fp32
     n_critics = 1
     flush_subnormals = True  # False: IEEE throughout (benchmarks/tabular_exact.py's baseline)
 

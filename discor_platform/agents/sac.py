@@ -39,6 +39,11 @@ class TanhGaussianActor(nn.Module):
 
 
 class SAC(fused.Fusable):
+    # what it supports (config/validate.py reads these before any compute)
+    action_types = ("continuous",)  # the action spaces it acts in
+    fusable = True                  # seeds= stacks its seeds' networks (fused_networks)
+    compilable = True               # compile=true torch.compiles its update's three regions
+    mixed_precision = True          # precision=bf16 autocasts its learning step
     n_critics = 2
     next_action_distribution = False  # DisCor's a' ~ pi(.|s') are sampled (DQN sums over its pi exactly)
     # DisCor's next actions are policy samples: its own (independent) or the target's (shared).

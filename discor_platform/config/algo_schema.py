@@ -1,10 +1,11 @@
 """The algorithms' structured-config schemas (algo/): the yaml files under conf/algo/ hold
-values, these hold types, ranges (``check``) and what each agent supports (ClassVars). Every
+values, these hold types, ranges (``check``) and the agent class each builds (which says what it
+supports: action spaces, fused seeds, compile, bf16). Every
 knob is documented here once; config/schema.py registers them."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, List, Optional, Tuple
+from typing import Any, ClassVar, List, Optional
 
 from omegaconf import MISSING
 
@@ -20,12 +21,9 @@ def _positive(a, *keys) -> None:
 @dataclass
 class AlgoConfig:
     name: str = MISSING
-    # What the agent supports (config/validate.py reads them; not config keys).
-    action_types: ClassVar[Tuple[str, ...]] = ()  # the action spaces it can act in
-    fusable: ClassVar[bool] = False               # seeds= can stack its seeds' networks
-    agent_class: ClassVar[str] = ""               # module.Class of the agent, built by its ``build``
-    compilable: ClassVar[bool] = False            # compile=true can torch.compile its update
-    mixed_precision: ClassVar[bool] = True        # precision=bf16 (autocast) applies to it
+    # module.Class of the agent, built by its ``build`` (not a config key); what the agent supports
+    # (action_types, fusable, compilable, mixed_precision) that class says (config/validate.py reads it)
+    agent_class: ClassVar[str] = ""
     gamma: float = 0.99
     # Hidden layer widths shared by the actor and the critics.
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
@@ -68,10 +66,7 @@ class OnlineAlgoConfig(AlgoConfig):
 @dataclass
 class SACConfig(OnlineAlgoConfig):
     name: str = "sac"
-    action_types: ClassVar[Tuple[str, ...]] = ("continuous",)
-    fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.sac.SAC"
-    compilable: ClassVar[bool] = True
     actor_lr: float = 3e-4
     critic_lr: float = 3e-4
     alpha_lr: float = 3e-4
@@ -100,8 +95,6 @@ class SACConfig(OnlineAlgoConfig):
 class DQNConfig(OnlineAlgoConfig):
     """DQN with the Dopamine Nature-DQN defaults (an MLP for vector observations)."""
     name: str = "dqn"
-    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
-    fusable: ClassVar[bool] = True
     agent_class: ClassVar[str] = "discor_platform.agents.dqn.DQN"
     batch_size: int = 32
     hidden_sizes: List[int] = field(default_factory=lambda: [512])
@@ -153,9 +146,7 @@ class FQIConfig(AlgoConfig):
     """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact;
     trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
     name: str = "fqi"
-    action_types: ClassVar[Tuple[str, ...]] = ("discrete",)
     agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"
-    mixed_precision: ClassVar[bool] = False       # computes in fp32
     gamma: float = 0.95
     hidden_sizes: List[int] = field(default_factory=lambda: [256, 256])
     network: FQINetwork = FQINetwork.mlp  # mlp on the features | tabular (a linear layer on a one-hot of s)

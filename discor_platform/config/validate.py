@@ -73,22 +73,33 @@ def check_names(cfg: DictConfig) -> None:
 def check_ranges(cfg: DictConfig) -> None:
     """Each node's own ranges (its schema's ``check``), and the rules across nodes."""
     a = cfg.algo
-    caps = _schema(a)
-    _require(cfg.precision == "fp32" or caps.mixed_precision,
-             f"precision={cfg.precision} is for the {' and '.join(_algos('mixed_precision'))} agents; "
+    agent = _agent(a)
+    _require(cfg.precision == "fp32" or agent.mixed_precision,
+             f"precision={cfg.precision} is for the {' and '.join(_algos(lambda c: c.mixed_precision))} agents; "
              f"algo={a.name} computes in fp32")
-    _require(not cfg.compile or caps.compilable,
-             f"compile=true is for the {' and '.join(_algos('compilable')).upper()} agents; algo={a.name} runs eager")
+    _require(not cfg.compile or agent.compilable,
+             f"compile=true is for the {' and '.join(_algos(lambda c: c.compilable)).upper()} agents; "
+             f"algo={a.name} runs eager")
     RunConfig.check(cfg)
     TrainerConfig.check(cfg.trainer)
-    caps.check(a)
+    _schema(a).check(a)
     _schema(a.weighting).check(a.weighting, cfg.trainer.source)  # the keys one mode alone reads, too
     EnvConfig.check(cfg.env)
     LoggerConfig.check(cfg.logger)
 
 
-def _algos(capability: str):
-    return [name for name, c in ALGO_SCHEMAS.items() if getattr(c, capability)]
+def _agent(algo):
+    """The agent class a run of ``algo`` builds: its ClassVars say what it supports (it imports torch)."""
+    from hydra.utils import get_class
+
+    return get_class(_schema(algo).agent_class)
+
+
+def _algos(has):
+    """The algorithms whose agent class ``has(cls)``, for a message listing them."""
+    from hydra.utils import get_class
+
+    return [name for name, c in ALGO_SCHEMAS.items() if has(get_class(c.agent_class))]
 
 
 # Which built-in distributions run in one mode only, from the classes their schemas name
@@ -173,9 +184,9 @@ def _tabular_envs():
 
 def check_compatible(cfg: DictConfig) -> None:
     algo, env = cfg.algo.name, cfg.env
-    allowed = _schema(cfg.algo).action_types
+    allowed = _agent(cfg.algo).action_types
     if env.action_type not in allowed:
-        fits = sorted(k for k, c in ALGO_SCHEMAS.items() if env.action_type in c.action_types)
+        fits = sorted(_algos(lambda c: env.action_type in c.action_types))
         raise ConfigError(
             f"algo={algo} needs a {' or '.join(allowed)} action space but env={env.name} is "
             f"{env.action_type}; algorithms for {env.action_type} actions: {', '.join(fits) or 'none yet'}"
@@ -223,9 +234,9 @@ def check_seeds(cfg: DictConfig) -> None:
         _require(all(s >= 0 for s in seeds), f"seeds={list(seeds)}: every seed must be >= 0")
         _require(len(set(seeds)) == len(seeds), f"seeds={list(seeds)} repeats a seed")
     algo = cfg.algo
-    _require(_schema(algo).fusable,
+    _require(_agent(algo).fusable,
              f"seeds= trains several seeds in one process for the "
-             f"{' and '.join(a.upper() for a in _algos('fusable'))} agents; "
+             f"{' and '.join(a.upper() for a in _algos(lambda c: c.fusable))} agents; "
              f"algo={algo.name} runs one seed per process: sweep it with -m seed=0,1,2,3")
     _require(_implementation(algo.weighting, cfg.trainer.source).fusable,
              f"seeds= supports the weightings {_weightings(lambda c: c.fusable)}; got "
