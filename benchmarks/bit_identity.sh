@@ -5,14 +5,17 @@
 # each, one after the other; one torch thread each, as the thread governor would pick another count
 # on a loaded machine and change the last bits of a sum), then compares every eval.csv by path.
 #   bash benchmarks/bit_identity.sh <old-commit> [<new-commit>, default HEAD]
+# WORK=<dir of an earlier call> reuses the outputs of a commit that finished there (its out-<commit>/.done).
 set -euo pipefail
 export LC_ALL=C
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-$PWD/.venv/bin/python}
 old=$1 new=${2:-HEAD}
-work=$(mktemp -d)
+work=${WORK:-$(mktemp -d)}
 for c in "$old" "$new"; do
   tree="$work/tree-$c" out="$work/out-$c"
+  [ -f "$out/.done" ] && continue
+  rm -rf "$out"
   git worktree add -f --detach "$tree" "$c" >/dev/null
   mkdir -p "$out"
   (cd "$out" && export PYTHONPATH="$tree" &&
@@ -27,6 +30,7 @@ for c in "$old" "$new"; do
    done &&
    "$PY" -m discor_platform experiment=smoke env=pong algo=discor_dqn trainer.progress_bar=false threads=1 \
      hydra.run.dir="$out/pong" >/dev/null)
+  touch "$out/.done"
   git worktree remove --force "$tree"
 done
 # run folders by path, less the config hash in their names (a renamed key changes it, not the run)

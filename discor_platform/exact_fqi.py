@@ -29,7 +29,7 @@ class ExactFQI(Loop):
         self.record_update(info, weights)
 
 
-def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
+def build_exact(cfg: DictConfig, run_dir: Path, device, outputs, heartbeat=None):
     """(the loop, what must be closed) for exact mode; ``outputs()`` (lane.py) makes the
     checkpointer, CSV logs and sinks that every loop has."""
     prepare_env(cfg.env, cfg.seed, run_dir)
@@ -41,5 +41,5 @@ def build_exact(cfg: DictConfig, run_dir: Path, device, outputs):
                                         weighting.weights_tv_oracle)
     checkpointer, eval_log, train_log, sinks = outputs()
     loop = ExactFQI(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
-                    streams.generator(cfg.seed, streams.LEARNER_STREAM), sinks, device)
+                    streams.generator(cfg.seed, streams.LEARNER_STREAM), sinks, device, heartbeat)
     return loop, [s.close for s in sinks] + [probe.close]

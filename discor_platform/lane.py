@@ -117,15 +117,15 @@ def build_lane(cfg: DictConfig, run_dir: Path, info: RunInfo, choices: dict, n_t
     device = resolve_device(cfg.device)
     info.record_device(device)
     outputs = lambda: _outputs(cfg, run_dir, info, choices, wandb_reinit)  # noqa: E731
+    heartbeat = lambda: info.update(heartbeat=now())  # noqa: E731 (run.json says the run is alive)
     if cfg.trainer.source == "exact":
-        loop, closers = build_exact(cfg, run_dir, device, outputs)
+        loop, closers = build_exact(cfg, run_dir, device, outputs, heartbeat)
     else:
-        loop, closers = _build_online(cfg, run_dir, device, outputs)
-    loop.heartbeat = lambda: info.update(heartbeat=now())
+        loop, closers = _build_online(cfg, run_dir, device, outputs, heartbeat)
     return Lane(run_dir, info, loop, closers)
 
 
-def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
+def _build_online(cfg: DictConfig, run_dir: Path, device, outputs, heartbeat):
     prepare_env(cfg.env, cfg.seed, run_dir)
     envs = make_train_vector(cfg.env, cfg.seed)
     spec = spec_of(cfg.env, envs.envs[0])
@@ -152,7 +152,7 @@ def _build_online(cfg: DictConfig, run_dir: Path, device, outputs):
         evaluator = EpisodeEvaluator(eval_env, spec, cfg.seed, cfg.trainer.eval_episodes, mc_check)
     checkpointer, eval_log, train_log, sinks = outputs()
     trainer = Trainer(cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log, rng,
-                      sinks, device)
+                      sinks, device, heartbeat)
     return trainer, [s.close for s in sinks] + [source.close, evaluator.close]
 
 

@@ -83,7 +83,7 @@ class Loop:
     STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGUSR2, signal.SIGINT)
 
     def __init__(self, cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log,
-                 rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu")):
+                 rng: np.random.Generator, extra_sinks=(), device=torch.device("cpu"), heartbeat=None):
         self.cfg, self.t = cfg, cfg.trainer
         self._say = None  # progress.EvaluationLines, made at the first evaluation with the bar off
         # Read every step: plain numbers, not OmegaConf reads (benchmarks/README.md).
@@ -101,8 +101,7 @@ class Loop:
         self._equal_weight_stats = {k: torch.tensor(v, device=device) for k, v in UNIFORM_WEIGHT_STATS.items()}
         self._episodes: List[tuple] = []  # (return, clean return, success) finished since the last log
         self.stop_signal = None
-        self.governor = None  # threads.Governor: torch threads that follow the load (run.py)
-        self.heartbeat = None  # called at most every HEARTBEAT_S while training (run.json's heartbeat)
+        self.heartbeat = heartbeat  # called at most every HEARTBEAT_S while training (run.json's heartbeat)
         self._last_beat = 0.0
 
     # ---- what a subclass defines ----------------------------------------------------------
@@ -253,13 +252,14 @@ class Loop:
         self.start()
         self.evaluate()
 
-    def run(self, resumed: bool) -> None:
-        drive(self, resumed)
+    def run(self, resumed: bool, governor=None) -> None:
+        drive(self, resumed, governor)
 
 
-def drive(loop, resumed: bool, desc: str | None = None) -> None:
+def drive(loop, resumed: bool, governor=None, desc: str | None = None) -> None:
     """Run ``loop`` (online_loop.OnlineLoop, or a Loop such as exact FQI) to its last
-    step: at a stop signal checkpoint, write the pending log window and raise RunInterrupted."""
+    step: at a stop signal checkpoint, write the pending log window and raise RunInterrupted.
+    ``governor``: a threads.Governor whose torch threads follow the machine's load, or None."""
     if not resumed:
         loop.begin()
     old = loop.install_signal_handlers()
@@ -281,8 +281,8 @@ def drive(loop, resumed: bool, desc: str | None = None) -> None:
                 loop.checkpoint()  # with the pending window, which the resumed run logs
                 loop.log_partial(to_sinks=False)  # dropped again on resume (lane.py)
                 raise RunInterrupted(stop, loop.step, old.get(stop))
-            if loop.governor is not None:
-                loop.governor.tick()
+            if governor is not None:
+                governor.tick()
             prev = loop.step
             loop.advance()
             loop.after_learning(prev, bar)

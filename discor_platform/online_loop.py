@@ -71,7 +71,6 @@ class OnlineLoop:
         # ``weighting``: a fused training distribution (DisCor), else each seed's own (uniform,
         # PER: sampling and priorities are per seed and cheap) is used
         self.agent, self.weighting = _fuse(lanes) if fused else (lanes[0].agent, None)
-        self.governor = None  # threads.Governor (run.py)
         self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
         first = lanes[0]
@@ -124,8 +123,8 @@ class OnlineLoop:
             raise RuntimeError(f"seeds out of step: {[t.step for t in lanes]}")
         self._learn(prev)
 
-    def run(self, resumed: bool) -> None:
-        drive(self, resumed, desc=f"{len(self.lanes)} seeds" if self.fused else None)
+    def run(self, resumed: bool, governor=None) -> None:
+        drive(self, resumed, governor, desc=f"{len(self.lanes)} seeds" if self.fused else None)
 
     # ---- what fusing changes ------------------------------------------------------------
     def _act(self) -> None:

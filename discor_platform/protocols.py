@@ -117,7 +117,6 @@ class DrivenLoop(Protocol):
     step: int
     total_steps: int
     t: Any                 # the trainer config (progress_bar)
-    governor: Any          # threads.Governor or None
     stop_signal: Any
 
     def begin(self) -> None: ...

@@ -132,8 +132,7 @@ def _train(cfg: DictConfig, hydra_cfg, todo, common) -> str:
             restored = _restore(lanes, common)
             if fused:
                 print(f"discor_platform: training seeds {[c.seed for c, _, _ in todo]} together")
-            loop.governor = threads.governor_for(cfg, hydra_cfg, n_threads, agent)
-            loop.run(resumed=restored)
+            loop.run(resumed=restored, governor=threads.governor_for(cfg, hydra_cfg, n_threads, agent))
         finally:
             for lane in lanes:
                 lane.close()

@@ -13,9 +13,9 @@ from discor_platform.loop import Loop
 
 class Trainer(Loop):
     def __init__(self, cfg, agent, weighting, replay, source, evaluator, checkpointer, eval_log, train_log,
-                 rng, extra_sinks=(), device=torch.device("cpu")):
+                 rng, extra_sinks=(), device=torch.device("cpu"), heartbeat=None):
         super().__init__(cfg, agent, weighting, evaluator, checkpointer, eval_log, train_log, rng,
-                         extra_sinks, device)
+                         extra_sinks, device, heartbeat)
         t = self.t
         self.batch_size = int(cfg.algo.batch_size)
         self.warmup_steps, self.updates_per_step = int(t.warmup_steps), float(t.updates_per_step)
