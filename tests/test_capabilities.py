@@ -58,7 +58,8 @@ def test_a_subclass_inherits_needs_but_not_claims():
     assert (Uniform.on_device, Uniform.fusable) == (True, True)
     assert (Reweighted.on_device, Reweighted.fusable, Reweighted.equal_weights) == (False, False, True)
     assert (OnDevice.on_device, OnDevice.fusable) == (True, False)
-    assert implementation(OmegaConf.create({"name": "onpolicy"}), "online").__mro__[1].needs_model is True
+    on_policy = implementation(OmegaConf.create({"name": "onpolicy"}), "online")
+    assert on_policy.needs_model is True and "needs_model" not in vars(on_policy)  # from TabularSampled
 
 
 def test_per_builds_its_priorities_beside_its_replay():
@@ -88,3 +89,23 @@ def test_the_agent_flags_are_the_agent_classes():
         assert not any(hasattr(schema, flag) for flag in ("action_types", "fusable", "compilable", "mixed_precision"))
         cls = get_class(schema.agent_class)
         assert (cls.action_types, cls.fusable, cls.compilable, cls.mixed_precision) == AGENTS[name], name
+
+
+def test_two_schemas_of_one_name_are_refused():
+    from dataclasses import dataclass
+
+    from discor_platform.config.weighting_schema import _registry
+
+    class Base(WeightingConfig):
+        pass
+
+    @dataclass
+    class First(Base):
+        name: str = "same"
+
+    @dataclass
+    class Second(First):  # keeps its parent's name
+        pass
+
+    with pytest.raises(TypeError, match="First and Second are both named 'same'"):
+        _registry(Base)

@@ -126,10 +126,11 @@ def _implementation(w, source: str):
 
 
 def _schema(node):
-    """The class that says what a composed node supports: its structured-config class (its
-    yaml names it), or for a training distribution from outside the package the class its
-    yaml's ``_target_`` names, which derives from one of the package's (weighting/base.py's
-    Weighting or weighting/exact.py's ExactWeighting) and so has their ClassVars and ``check``."""
+    """The class that checks a composed node's keys: its structured-config class (its yaml names
+    it), or for a training distribution named by ``_target_`` the class it names, which derives
+    from one of the package's (weighting/base.py's Weighting or weighting/exact.py's
+    ExactWeighting) and so has their ClassVars and ``check``. What a run's parts support is said
+    by the classes they are built from (_agent, _implementation)."""
     target = node.get("_target_") if OmegaConf.is_dict(node) else None
     if target is None:
         return OmegaConf.get_type(node)

@@ -189,5 +189,15 @@ def _by_name(schema):
         yield from _by_name(sub)
 
 
+def _registry(schema) -> dict:
+    found = {}
+    for name, sub in _by_name(schema):
+        if name in found:  # a subclass that kept its parent's name would replace it silently
+            raise TypeError(f"the weighting schemas {found[name].__name__} and {sub.__name__} are both named "
+                            f"{name!r}: give each its own name")
+        found[name] = sub
+    return found
+
+
 # the schemas config/schema.py registers (algo/weighting/<name>_schema): no list to keep by hand
-WEIGHTING_SCHEMAS = dict(_by_name(WeightingConfig))
+WEIGHTING_SCHEMAS = _registry(WeightingConfig)

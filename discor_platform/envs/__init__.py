@@ -148,8 +148,6 @@ def spec_of(cfg, env: gym.Env) -> EnvSpec:
     )
 
 
-
-
 def make_train_vector(cfg, seed: int) -> gym.vector.SyncVectorEnv:
     # Autoreset off: the trainer resets finished envs itself, each with its episode seed.
     # Multi-task suites: env i runs task i.

@@ -27,11 +27,12 @@ def implementation(cfg, source: str):
 
     from discor_platform.config.errors import ConfigError
     from discor_platform.config.schema import WEIGHTING_SCHEMAS
+    from discor_platform.config.weighting_schema import WeightingConfig
 
     target = cfg.get("_target_")
     if target is None:
         schema = OmegaConf.get_type(cfg)
-        if schema not in WEIGHTING_SCHEMAS.values():  # a node read back without its schema (a plain dict)
+        if not (isinstance(schema, type) and issubclass(schema, WeightingConfig)):  # read back as a plain dict
             schema = WEIGHTING_SCHEMAS.get(str(cfg.get("name")))
         target = None if schema is None else schema.online_class if source == "online" else schema.exact_class
         if target is None:

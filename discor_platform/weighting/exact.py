@@ -48,7 +48,8 @@ class ExactWeighting:
     """Weights over the whole table; subclasses choose them. Stateless and learning nothing
     from the fit unless a subclass says otherwise."""
     # What it needs and supports, read by config/validate.py (weighting/base.py's Weighting says
-    # the same of the online ones). Exact mode has no replay and one seed a run: it can do neither.
+    # the same of the online ones). Exact mode has no replay and one seed a run: no exact class
+    # can do either, so on_device and fusable stay False (inherited or not, no claim is made).
     sources = ("exact",)   # trainer.source it runs under (a plug-in's; the package's: its schema's)
     needs_model = False    # beyond what every exact-mode fit reads (R, P): Q* or d^pi
     on_device = False
