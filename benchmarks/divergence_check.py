@@ -18,6 +18,7 @@ import update_speed
 from discor_platform.__main__ import config_dir
 from discor_platform.config.schema import register
 from discor_platform.loop import first_non_finite
+from discor_platform.weighting import learning_step
 
 
 def main() -> None:
@@ -35,8 +36,7 @@ def main() -> None:
         def step():  # update_speed.build's learning step
             idx = weighting.sample(replay, cfg.algo.batch_size, rng, 1000)
             batch = replay.get(idx, update_speed.DEVICE)
-            w = weighting.weights(idx, batch, agent)
-            weighting.observe(idx, batch, agent.update(batch, w), agent)
+            learning_step(weighting, agent, idx, batch)
 
         for _ in range(3):
             step()

@@ -32,7 +32,7 @@ from discor_platform.envs import EnvSpec
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
-from discor_platform.weighting import make_weighting
+from discor_platform.weighting import learning_step, make_weighting
 
 SPEC = EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000)
 FILL = 50_000
@@ -66,8 +66,7 @@ def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: 
         def step():
             idx = weighting.sample(replay, bs, rng, 1000)
             batch = replay.get(idx, DEVICE)
-            w = weighting.weights(idx, batch, agent)
-            weighting.observe(idx, batch, agent.update(batch, w), agent)
+            learning_step(weighting, agent, idx, batch)
         return step, 1
 
     lanes = [_lane(cfg, s, precision, compile_, device_replay) for s in range(seeds)]
@@ -81,8 +80,7 @@ def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: 
         batches = [r.get(i, DEVICE) for (_, _, r, _), i in zip(lanes, idx)]
         batch = {k: torch.stack([b[k] for b in batches]) for k in batches[0]}
         if fused_w is not None:
-            w = fused_w.weights(None, batch, agent)
-            fused_w.observe(None, batch, agent.update(batch, w), agent)
+            learning_step(fused_w, agent, None, batch)
         else:
             w = torch.stack([lw.weights(i, b, a) for (a, lw, _, _), i, b in zip(lanes, idx, batches)])
             info = agent.update(batch, w)

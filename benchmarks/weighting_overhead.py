@@ -26,7 +26,7 @@ from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
 from discor_platform.replay.ring import ReplayBuffer
-from discor_platform.weighting import make_weighting
+from discor_platform.weighting import learning_step, make_weighting
 
 # Every DQN suite is composed with env=cartpole: its zoo settings (conf/protocol/env_algo) would
 # replace algo=dqn's own network, batch and optimiser, which these figures measure.
@@ -73,9 +73,7 @@ def rate(parts, updates: int) -> float:
     def step():
         idx = weighting.sample(replay, cfg.algo.batch_size, rng, 1000)
         batch = replay.get(idx, device)
-        w = weighting.weights(idx, batch, agent)
-        info = agent.update(batch, w)
-        weighting.observe(idx, batch, info, agent)
+        learning_step(weighting, agent, idx, batch)
 
     for _ in range(10):
         step()

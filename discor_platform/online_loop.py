@@ -12,10 +12,11 @@ import numpy as np
 import torch
 
 from discor_platform.loop import drive
+from discor_platform.protocols import Weighed
 from discor_platform.replay import staging
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.trainer import Trainer
-from discor_platform.weighting import weight_stats
+from discor_platform.weighting import learning_step, weight_stats
 
 
 class SeedView:
@@ -148,20 +149,23 @@ class OnlineLoop:
             idx = [t.weighting.sample(t.replay, self.batch_size, t.rng, t.step) for t in lanes]
             batches = [t.replay.get(i, self.device) for t, i in zip(lanes, idx)]
             batch = _stack(batches) if fused else batches[0]
-            if self.weighting is not None:
-                weights = self.weighting.weights(None, batch, self.agent)
-            else:
-                weights = [t.weighting.weights(i, b, t.agent) for t, i, b in zip(lanes, idx, batches)]
-                weights = _stack(weights) if fused else weights[0]
-            info = self.agent.update(batch, weights)
-            if self.weighting is not None:
-                info.update(self.weighting.observe(None, batch, info, self.agent))
+            per_seed = fused and self.weighting is None  # each seed's own distribution, one fused agent
+            if per_seed:
+                weighed = [Weighed.of(t.weighting.weights(i, b, t.agent)) for t, i, b in zip(lanes, idx, batches)]
+                if any(w.proposal is not None for w in weighed):  # one seed's proposal is not the fused agent's
+                    raise RuntimeError("a distribution weighting each seed apart cannot propose the fused agent's "
+                                       "next actions")
+                weights = _stack([w.weights for w in weighed])
+                info = self.agent.update(batch, weights)
+            else:  # one distribution: the fused one (DisCor's), or a single run's own
+                one = self.weighting if fused else lanes[0].weighting
+                info, weights = learning_step(one, self.agent, None if fused else idx[0], batch)
             # every seed's statistics in one pass (equal weights': Loop.record_update's constants)
             stats = {} if lanes[0].weighting.equal_weights else weight_stats(weights, info["td_error"])
             for k, t in enumerate(lanes):
                 info_k = _seed(info, k) if fused else info
-                if self.weighting is None:
-                    info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent))
+                if per_seed:
+                    info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent, weighed[k].carry))
                 info_k.update(_seed(stats, k) if fused else stats)
                 t.record_update(info_k, None)
 

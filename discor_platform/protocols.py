@@ -4,10 +4,23 @@ and what ``loop.drive`` asks of a loop. tests/test_protocols.py checks every bui
 them. Torch-free, so any part may import it for its annotations."""
 from __future__ import annotations
 
-from typing import Any, ContextManager, Dict, List, Protocol, Tuple, runtime_checkable
+from typing import Any, ContextManager, Dict, List, NamedTuple, Protocol, Tuple, runtime_checkable
 
 Batch = Dict[str, Any]     # obs, action, reward, next_obs, terminated, discount (+ task): tensors
 Metrics = Dict[str, Any]   # name -> tensor (a scalar, or per critic / per sample)
+
+
+class Weighed(NamedTuple):
+    """One learning step's weights and what was computed beside them for later in the same
+    step, handed on by the loop instead of kept between calls (DisCor's next actions)."""
+    weights: Any          # [B] or [n_critics, B] (a leading K for fused seeds)
+    proposal: Any = None  # the agent's own value from proposing next actions, for agent.update's target
+    carry: Any = None     # the weighting's own, for its observe (DisCor: Delta_bar(s', a3))
+
+    @classmethod
+    def of(cls, value) -> "Weighed":
+        """What a weighting's ``weights`` returned, as a Weighed (bare weights: nothing else)."""
+        return value if isinstance(value, cls) else cls(value)
 
 
 @runtime_checkable
@@ -25,7 +38,7 @@ class Agent(Stateful, Protocol):
     gamma: float
 
     def act(self, obs, deterministic: bool, step: int = 0): ...
-    def update(self, batch: Batch, weights) -> Metrics: ...
+    def update(self, batch: Batch, weights, proposal=None) -> Metrics: ...
 
 
 @runtime_checkable
@@ -45,7 +58,8 @@ class ExactAgent(Stateful, Protocol):
 class DisCorAgent(Agent, Protocol):
     """What weighting/discor.py asks of an agent: error models of its critics' shape, its next
     actions a' ~ pi(.|s') (or pi itself where ``next_action_distribution``: DQN's exact sum),
-    its arithmetic, and its target-update rule for the error models."""
+    its arithmetic, and its target-update rule for the error models. ``propose_next_actions``
+    returns (the next actions for Delta_bar, the agent's proposal for its update or None)."""
     n_critics: int
     q_lr: float
     next_action_distribution: bool
@@ -53,20 +67,21 @@ class DisCorAgent(Agent, Protocol):
 
     def compute(self) -> ContextManager: ...
     def make_error_model(self): ...
-    def propose_next_actions(self, next_obs): ...
+    def propose_next_actions(self, next_obs, shared: bool = False): ...
     def update_error_target(self, target, online) -> None: ...
 
 
 @runtime_checkable
 class Weighting(Stateful, Protocol):
     """The online loop's training distribution (weighting/base.py), called in this order each
-    learning step; ``weights`` are [B] or [n_critics, B] (with K fused seeds, a leading K)."""
+    learning step; ``weights`` returns the weights, [B] or [n_critics, B] (with K fused seeds, a
+    leading K), or a ``Weighed`` holding them with what the update and ``observe`` reuse."""
     equal_weights: bool
 
     def on_add(self, idx) -> None: ...
     def sample(self, replay, batch_size: int, rng, step: int): ...
     def weights(self, idx, batch: Batch, agent): ...
-    def observe(self, idx, batch: Batch, info: Metrics, agent) -> Metrics: ...
+    def observe(self, idx, batch: Batch, info: Metrics, agent, carry=None) -> Metrics: ...
 
 
 @runtime_checkable

@@ -1,7 +1,7 @@
 """One seed of an online run (deep RL and tabular sampled mode): its data source, replay and
 training distribution, and what loop.py gives every run (logging, evaluation, checkpoints and
 stop signals, shared with exact FQI). online_loop.py drives one or K of them:
-source.collect -> replay.add -> weighting.sample -> agent.update(batch, weights)
+source.collect -> replay.add -> weighting.sample -> weighting.weights -> agent.update(batch, weights, proposal)
         -> weighting.observe -> evaluator.evaluate -> log -> checkpoint.
 It has no algorithm-specific branches; agents, weightings, data sources and evaluators plug in."""
 from __future__ import annotations

@@ -33,8 +33,8 @@ class FakeAgent:
     def make_error_model(self):
         return LinearError()
 
-    def propose_next_actions(self, next_obs):
-        return torch.full((next_obs.shape[0], 1), 0.5)
+    def propose_next_actions(self, next_obs, shared=False):
+        return torch.full((next_obs.shape[0], 1), 0.5), None  # nothing for an update to reuse
 
     def update_error_target(self, target, online):
         polyak_(target.parameters(), online.parameters(), 0.5)
@@ -58,7 +58,9 @@ def _softmax(xs):
 
 def test_weights_by_hand_with_a_terminal_transition():
     d = _discor()
-    w = d.weights(None, _batch(), FakeAgent())
+    weighed = d.weights(None, _batch(), FakeAgent())
+    w = weighed.weights
+    assert weighed.proposal is None  # FakeAgent proposes nothing for its update
     # Delta_bar_1(s', 0.5) = (1.5, 2.5, 3.5); exponents -(1-d) 0.9 Delta / 10 = (-0.135, -0.225, 0)
     # Delta_bar_2(s', 0.5) = (2.5, 4.5, 6.5); exponents (-0.225, -0.405, 0): the terminal gets 0
     assert w.shape == (2, 3) and not w.requires_grad
@@ -72,33 +74,37 @@ def test_weights_use_the_temperature_and_the_target_error_model():
     with torch.no_grad():
         d.tau.copy_(torch.tensor([1.0, 100.0]))
         d.error_model.c.copy_(torch.tensor([50.0, 50.0]))  # the online model must not matter
-    w = d.weights(None, _batch(), FakeAgent())
+    w = d.weights(None, _batch(), FakeAgent()).weights
     assert w[0].tolist() == pytest.approx(_softmax([-1.35, -2.25, 0.0]), abs=1e-6)
     assert w[1].tolist() == pytest.approx(_softmax([-0.0225, -0.0405, 0.0]), abs=1e-6)
     online = _discor(use_online_error_model=True)
     with torch.no_grad():
         online.error_model.c.copy_(torch.tensor([0.0, 0.0]))
     # Delta(s', 0.5) = 0.5 everywhere: exponents -0.045 for the non-terminal rows
-    assert online.weights(None, _batch(), FakeAgent())[0].tolist() == pytest.approx(
+    assert online.weights(None, _batch(), FakeAgent()).weights[0].tolist() == pytest.approx(
         _softmax([-0.045, -0.045, 0.0]), abs=1e-6)
 
 
 def test_uniform_warmup_then_discor_weights():
     d = _discor(uniform_warmup_updates=1)
     info = {"q": torch.zeros(2, 3), "target": torch.zeros(3)}
-    assert torch.allclose(d.weights(None, _batch(), FakeAgent()), torch.full((2, 3), 1 / 3))
-    d.observe(None, _batch(), info, FakeAgent())
-    assert not torch.allclose(d.weights(None, _batch(), FakeAgent()), torch.full((2, 3), 1 / 3))
+    warm = d.weights(None, _batch(), FakeAgent())
+    assert torch.allclose(warm.weights, torch.full((2, 3), 1 / 3))
+    assert warm.carry is not None  # the error model learns during the warm-up too
+    d.observe(None, _batch(), info, FakeAgent(), warm.carry)
+    assert not torch.allclose(d.weights(None, _batch(), FakeAgent()).weights, torch.full((2, 3), 1 / 3))
 
 
 def test_error_targets_loss_temperature_and_target_update_by_hand():
     d = _discor()
     batch, agent = _batch(), FakeAgent()
-    d.weights(None, batch, agent)  # caches a'' = 0.5, reused for the error target (DQN-style)
+    weighed = d.weights(None, batch, agent)  # a'' = 0.5, reused for the error target (DQN-style)
+    # the carry is Delta_bar(s', a3) = Delta_bar(s', 0.5) of both critics, for observe
+    assert torch.allclose(weighed.carry, torch.tensor([[1.5, 2.5, 3.5], [2.5, 4.5, 6.5]]), atol=1e-6)
     # Different Bellman errors per critic: |Q1 - y| = (1, 0, 1), |Q2 - y| = (2, 3, 1)
     info = {"q": torch.tensor([[1.0, 2.0, 3.0], [0.0, 5.0, 1.0]]), "target": torch.tensor([2.0, 2.0, 2.0])}
     target_before = [p.detach().clone() for p in d.error_target.parameters()]
-    out = d.observe(None, batch, info, agent)
+    out = d.observe(None, batch, info, agent, weighed.carry)
     # t_1 = (1, 0, 1) + 0.9 (1-d) (1.5, 2.5, 3.5) = (2.35, 2.25, 1)
     # t_2 = (2, 3, 1) + 0.9 (1-d) (2.5, 4.5, 6.5) = (4.25, 7.05, 1)
     assert out["discor_target_error_mean1"].item() == pytest.approx((2.35 + 2.25 + 1) / 3, abs=1e-6)
@@ -121,30 +127,30 @@ def test_error_targets_loss_temperature_and_target_update_by_hand():
 
 def test_fixed_temperature_ablation():
     d = _discor(fixed_tau=True)
-    d.weights(None, _batch(), FakeAgent())
-    d.observe(None, _batch(), {"q": torch.zeros(2, 3), "target": torch.zeros(3)}, FakeAgent())
+    carry = d.weights(None, _batch(), FakeAgent()).carry
+    d.observe(None, _batch(), {"q": torch.zeros(2, 3), "target": torch.zeros(3)}, FakeAgent(), carry)
     assert d.tau.tolist() == [10.0, 10.0]
 
 
 def test_nstep_discount_power_or_plain():
     batch = dict(_batch(), discount=torch.full((3,), 0.9 ** 3))
-    power = _discor().weights(None, batch, FakeAgent())
-    plain = _discor(nstep_discount="plain").weights(None, batch, FakeAgent())
+    power = _discor().weights(None, batch, FakeAgent()).weights
+    plain = _discor(nstep_discount="plain").weights(None, batch, FakeAgent()).weights
     assert power[0].tolist() == pytest.approx(_softmax([-0.729 * 0.15, -0.729 * 0.25, 0.0]), abs=1e-6)
     assert plain[0].tolist() == pytest.approx(_softmax([-0.135, -0.225, 0.0]), abs=1e-6)
 
 
 def test_softplus_output_option():
     d = _discor(output="softplus")
-    w = d.weights(None, _batch(), FakeAgent())
+    w = d.weights(None, _batch(), FakeAgent()).weights
     sp = [math.log1p(math.exp(v)) for v in (1.5, 2.5)]
     assert w[0].tolist() == pytest.approx(_softmax([-0.09 * sp[0], -0.09 * sp[1], 0.0]), abs=1e-6)
 
 
 def test_state_round_trip():
     d = _discor()
-    d.weights(None, _batch(), FakeAgent())
-    d.observe(None, _batch(), {"q": torch.ones(2, 3), "target": torch.zeros(3)}, FakeAgent())
+    carry = d.weights(None, _batch(), FakeAgent()).carry
+    d.observe(None, _batch(), {"q": torch.ones(2, 3), "target": torch.zeros(3)}, FakeAgent(), carry)
     e = _discor()
     e.load_state_dict(d.state_dict())
     assert torch.equal(e.tau, d.tau) and e.learning_steps == 1

@@ -14,18 +14,19 @@ class ResamplingAgent(FakeAgent):
     resample_error_actions = True
     calls = 0
 
-    def propose_next_actions(self, next_obs):
+    def propose_next_actions(self, next_obs, shared=False):
         n = next_obs.shape[0] // 2  # called once on [s'; s'] for a'' and a3 together
         self.calls += 1
-        return torch.cat([torch.full((n, 1), 0.5), torch.full((n, 1), 1.5)])
+        return torch.cat([torch.full((n, 1), 0.5), torch.full((n, 1), 1.5)]), None
 
 
 def test_error_target_uses_a_fresh_action_sample_when_the_agent_resamples():
     d, agent = _discor(), ResamplingAgent()  # independent is the default
-    w = d.weights(None, _batch(), agent)
+    weighed = d.weights(None, _batch(), agent)
+    w = weighed.weights
     assert w[0].tolist() == pytest.approx(_softmax([-0.135, -0.225, 0.0]), abs=1e-6)  # a'' = 0.5
     info = {"q": torch.tensor([[1.0, 2.0, 3.0], [0.0, 5.0, 1.0]]), "target": torch.tensor([2.0, 2.0, 2.0])}
-    out = d.observe(None, _batch(), info, agent)
+    out = d.observe(None, _batch(), info, agent, weighed.carry)
     # a3 = 1.5: t_1 = (1, 0, 1) + 0.9 (1-d) (2.5, 3.5, .) = (3.25, 3.15, 1)
     assert out["discor_target_error_mean1"].item() == pytest.approx((3.25 + 3.15 + 1) / 3, abs=1e-6)
     assert agent.calls == 1
@@ -76,17 +77,19 @@ class SharingAgent(FakeAgent):
 
     def propose_next_actions(self, next_obs, shared=False):
         self.asked.append((next_obs.shape[0], shared))
-        return torch.full((next_obs.shape[0], 1), 0.5)
+        return torch.full((next_obs.shape[0], 1), 0.5), "for the update"
 
 
 def test_shared_next_action_serves_weights_and_error_target():
     d, agent = _discor(next_actions="shared"), SharingAgent()
-    w = d.weights(None, _batch(), agent)
-    assert agent.asked == [(3, True)]  # one B-row proposal, kept by the agent for its target
+    weighed = d.weights(None, _batch(), agent)
+    w = weighed.weights
+    assert agent.asked == [(3, True)]  # one B-row proposal, whose value goes on to the agent's update
+    assert weighed.proposal == "for the update"
     assert w[0].tolist() == pytest.approx(_softmax([-0.135, -0.225, 0.0]), abs=1e-6)
     assert w[1].tolist() == pytest.approx(_softmax([-0.225, -0.405, 0.0]), abs=1e-6)
     info = {"q": torch.tensor([[1.0, 2.0, 3.0], [0.0, 5.0, 1.0]]), "target": torch.tensor([2.0, 2.0, 2.0])}
-    out = d.observe(None, _batch(), info, agent)
+    out = d.observe(None, _batch(), info, agent, weighed.carry)
     # the same a' = 0.5: t_1 = (1, 0, 1) + 0.9 (1-d) (1.5, 2.5, .) = (2.35, 2.25, 1)
     assert out["discor_target_error_mean1"].item() == pytest.approx((2.35 + 2.25 + 1) / 3, abs=1e-6)
     # t_2 = (2, 3, 1) + 0.9 (1-d) (2.5, 4.5, .) = (4.25, 7.05, 1)
@@ -123,15 +126,15 @@ def test_sac_critic_target_and_discor_see_the_same_next_action_when_shared(next_
     hook = sac.actor.register_forward_hook(lambda m, inp, out: rows.append(inp[0].shape[0]))
     critic_target = copy_.deepcopy(sac.critic_target)  # before the update's Polyak step
     alpha = sac.log_alpha.detach().exp()  # and before its temperature step
-    w = d.weights(None, batch, sac)
-    shared = sac._shared_next
-    info = sac.update(batch, w)
+    weighed = d.weights(None, batch, sac)
+    w, shared = weighed.weights, weighed.proposal
+    info = sac.update(batch, w, shared)
     hook.remove()
     if next_actions == "independent":
         assert shared is None and rows == [12, 6, 6]
         return
-    assert rows == [6, 6]  # DisCor's a' (kept), then a ~ pi(.|s) for the actor loss
-    _, a_next, logp_next = shared
+    assert rows == [6, 6]  # DisCor's a' (handed to update), then a ~ pi(.|s) for the actor loss
+    a_next, logp_next = shared
     with torch.no_grad():
         qbar = critic_target(batch["next_obs"], a_next)  # [2, B]
         y = batch["reward"] + 0.99 * (1 - batch["terminated"]) * (qbar.min(0).values - alpha * logp_next)
@@ -139,4 +142,16 @@ def test_sac_critic_target_and_discor_see_the_same_next_action_when_shared(next_
         x = -(1 - batch["terminated"]) * sac.gamma * delta_bar / 10.0
     assert info["target"].tolist() == pytest.approx(y.tolist(), abs=1e-5)
     torch.testing.assert_close(w, torch.softmax(x, -1), atol=1e-6, rtol=0)
-    torch.testing.assert_close(d._delta_next_target, delta_bar, atol=1e-6, rtol=0)
+    torch.testing.assert_close(weighed.carry, delta_bar, atol=1e-6, rtol=0)
+
+
+def test_the_step_s_values_travel_in_the_weighed_not_on_the_objects():
+    """DisCor's weights() hands the agent's proposal and Delta_bar(s', a3) on as values: neither
+    the agent nor the weighting gains state between weights(), update() and observe()."""
+    sac, batch = _sac_and_batch()
+    d = DisCor(OmegaConf.structured(DisCorConfig(next_actions="shared")), sac, torch.device("cpu"))
+    before = {k: v for k, v in vars(sac).items() if not isinstance(v, torch.Tensor)}, dict(vars(d))
+    weighed = d.weights(None, batch, sac)
+    after = {k: v for k, v in vars(sac).items() if not isinstance(v, torch.Tensor)}, dict(vars(d))
+    assert after == before
+    assert weighed.proposal[0].shape == (6, 2) and weighed.carry.shape == (2, 6)  # a' [B, A]; per critic

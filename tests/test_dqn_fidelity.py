@@ -64,14 +64,16 @@ def test_discor_dqn_weights_and_error_targets_by_hand(reading, temperature):
     batch = _batch()
     policy_net = agent.q if reading == "online" else agent.q_target
     weights, expected, bootstrap, q_before = _by_hand(agent, discor, batch, policy_net, temperature)
-    w = discor.weights(None, batch, agent)
-    np.testing.assert_allclose(w[0].numpy(), weights, rtol=1e-5)
-    info = agent.update(batch, w[0])
+    weighed = discor.weights(None, batch, agent)
+    np.testing.assert_allclose(weighed.weights[0].numpy(), weights, rtol=1e-5)
+    # double DQN (temperature 0 here) under the online reading reuses the proposal's Q(s', .)
+    assert (weighed.proposal is not None) == (reading == "online" and temperature == 0)
+    info = agent.update(batch, weighed.weights[0], weighed.proposal)
     y = info["target"].double().numpy()
-    stats = discor.observe(None, batch, info, agent)
+    stats = discor.observe(None, batch, info, agent, weighed.carry)
     # the error target |Q(s, a) - y| + gamma (1 - d) E_pi Delta_bar(s', .), Q before the step
     target = np.abs(q_before - y) + bootstrap * expected
-    np.testing.assert_allclose(discor._delta_next_target[0].double().numpy(), expected, rtol=1e-5)
+    np.testing.assert_allclose(weighed.carry[0].double().numpy(), expected, rtol=1e-5)
     assert stats["discor_target_error_mean1"].item() == pytest.approx(target.mean(), rel=1e-5)
 
 
@@ -86,11 +88,12 @@ def test_the_two_readings_pick_different_greedy_actions_here():
 def test_double_dqn_reuses_the_online_pass_and_gets_the_same_target():
     batch = _batch()
     a, b = _agent(double=True), _agent(double=True)
-    a.propose_next_actions(batch["next_obs"])  # caches Q(s', .) for the double-DQN target
-    ya = a.update(batch, torch.full((6,), 1 / 6))["target"]
-    yb = b.update(batch, torch.full((6,), 1 / 6))["target"]
+    probs, proposal = a.propose_next_actions(batch["next_obs"])  # Q(s', .) for the double-DQN target
+    with torch.no_grad():
+        assert torch.equal(proposal, a.q(batch["next_obs"])) and probs.shape == proposal.shape
+    ya = a.update(batch, torch.full((6,), 1 / 6), proposal)["target"]
+    yb = b.update(batch, torch.full((6,), 1 / 6))["target"]  # its own online pass
     assert torch.equal(ya, yb)
-    assert a._next_online is None  # used once, then dropped
 
 
 def test_dopamine_rmsprop_a_few_steps_by_hand():

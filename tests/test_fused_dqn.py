@@ -11,8 +11,9 @@ from conftest import TINY, stack_batches
 from discor_platform.agents.dqn import DQN
 from discor_platform.config.schema import DisCorConfig, DQNConfig
 from discor_platform.envs import EnvSpec
+from discor_platform.protocols import Weighed
 from discor_platform.weighting.discor import DisCor
-from test_fused_seeds import killed_pair_resumes_exactly
+from test_fused_seeds_cli import killed_pair_resumes_exactly
 
 CPU = torch.device("cpu")
 SPECS = {"mlp": EnvSpec((5,), "discrete", 3, None, None, ["t"], False, 100),
@@ -66,16 +67,17 @@ def test_fused_dqn_updates_equal_the_single_seed_updates(net, optimizer, weighti
     for _ in range(steps):
         batches = [_batch(rng, spec, B) for _ in range(K)]
         for k in range(K):  # the unfused route, seed by seed
-            w = (ref_discor[k].weights(None, batches[k], reference[k]) if weighting == "discor"
-                 else torch.full((B,), 1 / B))
-            info = reference[k].update(batches[k], w)
+            w = Weighed.of(ref_discor[k].weights(None, batches[k], reference[k]) if weighting == "discor"
+                           else torch.full((B,), 1 / B))
+            info = reference[k].update(batches[k], w.weights, w.proposal)
             if weighting == "discor":
-                ref_discor[k].observe(None, batches[k], info, reference[k])
+                ref_discor[k].observe(None, batches[k], info, reference[k], w.carry)
         stacked = stack_batches(batches)  # the fused route, all seeds at once
-        w = fused_discor.weights(None, stacked, fused) if weighting == "discor" else torch.full((K, B), 1 / B)
-        info = fused.update(stacked, w)
+        w = Weighed.of(fused_discor.weights(None, stacked, fused) if weighting == "discor"
+                       else torch.full((K, B), 1 / B))
+        info = fused.update(stacked, w.weights, w.proposal)
         if weighting == "discor":
-            assert fused_discor.observe(None, stacked, info, fused)["discor_tau1"].shape == (K,)
+            assert fused_discor.observe(None, stacked, info, fused, w.carry)["discor_tau1"].shape == (K,)
         assert info["q_loss"].shape == (K,) and info["td_error"].shape == (K, 1, B)
     for k in range(K):
         got, want = _params(singles[k].q, singles[k].q_target), _params(reference[k].q, reference[k].q_target)

@@ -11,6 +11,7 @@ from conftest import stack_batches
 from discor_platform.agents.sac import SAC
 from discor_platform.config.schema import DisCorConfig, SACConfig
 from discor_platform.envs import EnvSpec
+from discor_platform.protocols import Weighed
 from discor_platform.weighting.discor import DisCor
 
 SPEC = EnvSpec((5,), "continuous", 2, None, None, ["t"], False, 100)
@@ -95,22 +96,22 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, tasks, monkeypat
                 noise.queue = [eps_discor[k]]
                 w = ref_discor[k].weights(None, batches[k], reference[k])
             else:
-                w = torch.full((B,), 1.0 / B)
+                w = Weighed(torch.full((B,), 1.0 / B))
             noise.queue = [eps[k][:B], eps[k][B:]]  # a ~ pi(.|s), then a' ~ pi(.|s')
-            info = reference[k].update(batches[k], w)
+            info = reference[k].update(batches[k], w.weights, w.proposal)
             if weighting == "discor":
-                ref_discor[k].observe(None, batches[k], info, reference[k])
+                ref_discor[k].observe(None, batches[k], info, reference[k], w.carry)
         # the fused route, all seeds at once
         stacked = stack_batches(batches)
         if weighting == "discor":
             noise.queue = [eps_discor]
             w = fused_discor.weights(None, stacked, fused)
         else:
-            w = torch.full((K, B), 1.0 / B)
+            w = Weighed(torch.full((K, B), 1.0 / B))
         noise.queue = [eps[:, :B], eps[:, B:]]
-        info = fused.update(stacked, w)
+        info = fused.update(stacked, w.weights, w.proposal)
         if weighting == "discor":
-            stats = fused_discor.observe(None, stacked, info, fused)
+            stats = fused_discor.observe(None, stacked, info, fused, w.carry)
             assert stats["discor_tau1"].shape == (K,)
         assert info["critic_loss"].shape == (K,) and info["td_error"].shape == (K, 2, B)
     for k in range(K):

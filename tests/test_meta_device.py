@@ -10,7 +10,7 @@ from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
-from discor_platform.weighting import make_weighting, weight_stats
+from discor_platform.weighting import learning_step, make_weighting, weight_stats
 
 META = torch.device("meta")
 B = 8
@@ -47,10 +47,7 @@ def _parts(algo, env):
 
 def _step(agent, weighting, idx, batch):
     """OnlineLoop._learn's step for one seed: weights, the update, what the distribution observes."""
-    weights = weighting.weights(idx, batch, agent)
-    info = agent.update(batch, weights)
-    info.update(weighting.observe(idx, batch, info, agent))
-    return info
+    return learning_step(weighting, agent, idx, batch)[0]
 
 
 @pytest.mark.parametrize("algo,env", CASES)

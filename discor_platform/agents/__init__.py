@@ -1,8 +1,9 @@
-"""Agents: networks, ``act(obs, deterministic, step)`` and ``update(batch, weights) -> info``.
+"""Agents: networks, ``act(obs, deterministic, step)`` and ``update(batch, weights, proposal) -> info``.
 
 ``info`` holds scalar metrics plus per-sample ``td_error`` [n_critics, B], ``q`` (the
 predictions before the update) [n_critics, B] and ``target`` [B]. For DisCor an agent also
-offers ``make_error_model()``, ``propose_next_actions(next_obs)``,
+offers ``make_error_model()``, ``propose_next_actions(next_obs, shared) -> (actions, proposal)``
+(the proposal, or None, comes back to ``update`` in the same step),
 ``update_error_target(target, online)``, ``n_critics``, ``gamma`` and ``q_lr``."""
 from __future__ import annotations
 

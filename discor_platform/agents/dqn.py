@@ -1,6 +1,6 @@
 """DQN (Mnih et al. 2015) with Dopamine's defaults; options: double DQN, n-step returns
 (through the replay's per-sample discount), soft (entropy-regularised) targets.
-``update(batch, weights)`` knows nothing of how the weights were chosen."""
+``update(batch, weights, proposal)`` knows nothing of how the weights were chosen."""
 from __future__ import annotations
 
 import copy
@@ -65,7 +65,6 @@ class DQN(fused.Fusable):
         self.eval_eps, self.double, self.huber = float(cfg.eval_eps), bool(cfg.double), bool(cfg.huber)
         self.target_update_period = int(cfg.target_update_period)
         self.error_policy_online = cfg.error_next_action == "online"
-        self._next_online = None  # (next_obs, Q(s', .)) from propose_next_actions, reused by update
         self.n_actions = spec.action_dim
         self.warmup_steps = int(warmup_steps)
         self.q = PerActionNet(spec.obs_shape, self.n_actions, list(cfg.hidden_sizes)).to(device)
@@ -144,15 +143,14 @@ class DQN(fused.Fusable):
         return ActionIndexed(PerActionNet(self.spec.obs_shape, self.n_actions, hidden + hidden[-1:]))
 
     @torch.no_grad()
-    def propose_next_actions(self, next_obs: torch.Tensor) -> torch.Tensor:
-        """pi(.|s') for DisCor's next-state error, [..., B, A]: the policy of the online Q
-        (error_next_action=online) or of the target Qbar (target); greedy, or Boltzmann at
-        alpha (config/algo_schema.py cites both readings of the paper)."""
+    def propose_next_actions(self, next_obs: torch.Tensor, shared: bool = False):
+        """(pi(.|s') for DisCor's next-state error [..., B, A], the proposal for update): the policy
+        of the online Q (error_next_action=online) or of the target Qbar (target); greedy, or
+        Boltzmann at alpha (config/algo_schema.py cites both readings of the paper). The proposal
+        is Q(s', .) where double DQN's target needs that same forward pass, else None."""
         with self.compute():
             q = (self.q if self.error_policy_online else self.q_target)(next_obs)
-        if self.error_policy_online and self.double:
-            self._next_online = (next_obs, q)  # double DQN's target needs the same forward pass
-        return self.policy_probs(q.float())
+        return self.policy_probs(q.float()), q if self.error_policy_online and self.double else None
 
     def policy_probs(self, q: torch.Tensor) -> torch.Tensor:
         if self.temperature > 0:
@@ -163,14 +161,14 @@ class DQN(fused.Fusable):
         if self._copied:  # the error target is copied together with the Q target
             hard_update_(target, online)
 
-    def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
+    def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor, proposal=None) -> Dict[str, torch.Tensor]:
+        """``proposal``: the online Q(s', .) of this batch from propose_next_actions (double DQN)."""
         obs, action, next_obs = batch["obs"], batch["action"].long(), batch["next_obs"]
         with self.compute():
             with torch.no_grad():
                 next_online = None
                 if self.double:
-                    cached, self._next_online = self._next_online, None
-                    next_online = cached[1] if cached is not None and cached[0] is next_obs else self.q(next_obs)
+                    next_online = proposal if proposal is not None else self.q(next_obs)
                 target = dqn_target(batch["reward"], batch["terminated"], batch["discount"], self.q_target(next_obs),
                                     self.temperature, next_online)
             q = self.q(obs).gather(-1, action.unsqueeze(-1)).squeeze(-1)  # [B] ([K, B] with seeds)

@@ -1,5 +1,5 @@
 """Soft Actor-Critic: tanh-Gaussian policy, twin critics with Polyak targets, automatic
-entropy tuning. ``update(batch, weights)`` knows nothing of how the weights were chosen."""
+entropy tuning. ``update(batch, weights, proposal)`` knows nothing of how the weights were chosen."""
 from __future__ import annotations
 
 import copy
@@ -133,18 +133,15 @@ class SAC(fused.Fusable):
         """The single-seed error models of ``make_error_model`` as one module of this fused agent."""
         return _fused_critic(models)
 
-    _shared_next = None  # (next_obs, a', log pi(a'|s')) proposed to DisCor, for update's target
-
     @torch.no_grad()
-    def propose_next_actions(self, next_obs: torch.Tensor, shared: bool = False) -> torch.Tensor:
-        """a' ~ pi(.|s'); shared: the next update bootstraps its critic target from this a'."""
+    def propose_next_actions(self, next_obs: torch.Tensor, shared: bool = False):
+        """(a' ~ pi(.|s'), None); shared: (a', (a', log pi(a'|s'))), the proposal that update
+        bootstraps its critic target from when handed it."""
         if not shared:
-            self._shared_next = None
             with self.compute():
-                return self.actor.sample(self._flat_obs(next_obs))[0]
+                return self.actor.sample(self._flat_obs(next_obs))[0], None
         next_action, next_log_prob = self._policy_forward(self._flat_obs(next_obs))  # as update's own
-        self._shared_next = (next_obs, next_action, next_log_prob)
-        return next_action
+        return next_action, (next_action, next_log_prob)
 
     def update_error_target(self, target: nn.Module, online: nn.Module) -> None:
         sac_losses.polyak_(*matched_tensors(target, online), self.target_update_rate)
@@ -198,16 +195,16 @@ class SAC(fused.Fusable):
             eager = getattr(self, name + "_eager")
             setattr(self, name, torch.compile(eager, dynamic=False) if compile_ else eager)
 
-    def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor) -> Dict[str, torch.Tensor]:
+    def update(self, batch: Dict[str, torch.Tensor], weights: torch.Tensor, proposal=None) -> Dict[str, torch.Tensor]:
+        """``proposal``: (a', log pi(a'|s')) of this batch's s' from propose_next_actions(shared=True)."""
         obs, action, next_obs = self._flat_obs(batch["obs"]), batch["action"], self._flat_obs(batch["next_obs"])
         alpha, log_alpha = self._alpha(obs)  # s' is of the same task as s
 
         # a ~ pi(.|s) for the policy loss (backpropagated); a' ~ pi(.|s') for the target under
         # no-grad: a separate pass, so the actor's backward runs over B rows, not 2B.
-        shared, self._shared_next = self._shared_next, None
         pi_action, log_prob = self._policy_forward(obs)
-        if shared is not None and shared[0] is batch["next_obs"]:
-            next_action, next_log_prob = shared[1:]
+        if proposal is not None:
+            next_action, next_log_prob = proposal
         else:
             with torch.no_grad():
                 next_action, next_log_prob = self._policy_forward(next_obs)

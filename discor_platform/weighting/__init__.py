@@ -4,8 +4,10 @@ Protocol (the online trainer calls them in this order each learning step; exact-
 distributions over the whole table have their own, in weighting/exact.py):
   ``on_add(indices)``                      after transitions enter the replay
   ``sample(replay, batch_size, rng, step) -> indices``
-  ``weights(indices, batch, agent) -> [B] or [n_critics, B]``   (uniform: all 1/B)
-  ``observe(indices, batch, agent_info, agent) -> metrics``      after ``agent.update``
+  ``weights(indices, batch, agent) -> [B] or [n_critics, B]``   (uniform: all 1/B), or a
+        protocols.Weighed of them with the agent's next-action proposal for ``agent.update`` and
+        the weighting's own carry for ``observe`` (DisCor)
+  ``observe(indices, batch, agent_info, agent, carry) -> metrics``  after ``agent.update``
   ``state_dict()`` / ``load_state_dict()``  for checkpoints
 """
 from __future__ import annotations
@@ -17,6 +19,7 @@ import torch
 from omegaconf import OmegaConf
 
 from discor_platform.metrics import WEIGHT_STATS
+from discor_platform.protocols import Weighed
 
 
 def implementation(cfg, source: str):
@@ -48,6 +51,16 @@ def make_weighting(cfg, agent, replay, total_steps: int, device, mdp=None):
     elsewhere). Exact-mode FQI's are weighting/exact.py's."""
     return implementation(cfg, "online").build(cfg, agent=agent, replay=replay, total_steps=total_steps,
                                                device=device, mdp=mdp)
+
+
+def learning_step(weighting, agent, idx, batch):
+    """One learning step of a distribution and its agent, as online_loop.py runs it: the weights
+    (with what the step reuses: protocols.Weighed), the agent's update, what the distribution
+    observes. -> (the update's info with the observed metrics, the weights)."""
+    w = Weighed.of(weighting.weights(idx, batch, agent))
+    info = agent.update(batch, w.weights, w.proposal)
+    info.update(weighting.observe(idx, batch, info, agent, w.carry))
+    return info, w.weights
 
 
 @torch.no_grad()

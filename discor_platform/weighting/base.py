@@ -48,7 +48,8 @@ class Weighting:
     def sample(self, replay, batch_size: int, rng: np.random.Generator, step: int) -> np.ndarray:
         return replay.sample_uniform(rng, batch_size)
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, idx, batch, info, agent, carry=None) -> Dict[str, torch.Tensor]:
+        """``carry``: what this weighting's ``weights`` handed on in its Weighed (None if nothing)."""
         return {}
 
     def state_dict(self) -> dict:

@@ -7,11 +7,12 @@ Per learning step, for each critic i and its own error model Delta_i:
   tau_i  <- (1 - eta) tau_i + eta mean_b Delta_i(s, a)                  (before the optimiser step)
   Delta_bar_i follows Delta_i by the agent's own target rule (Polyak for SAC, hard copy for DQN).
 a'' and a3 are next actions proposed by the agent: for SAC one policy sample a' ~ pi(.|s'),
-which the critic target then bootstraps from too (``next_actions=shared``), or two samples of
-their own (``independent``); for discrete actions (``next_action_distribution``) the policy
-pi(.|s') itself, and then Delta_bar(s', a'') = Delta_bar(s', a3) = sum_a' pi(a'|s')
-Delta_bar(s', a') exactly (the paper's E_{a'~pi}; greedy pi is one-hot). The agent also
-supplies the error model's architecture; nothing here knows which agent it serves.
+which the critic target then bootstraps from too (``next_actions=shared``: the agent's proposal
+goes to its update in the step's Weighed), or two samples of their own (``independent``); for
+discrete actions (``next_action_distribution``) the policy pi(.|s') itself, and then
+Delta_bar(s', a'') = Delta_bar(s', a3) = sum_a' pi(a'|s') Delta_bar(s', a') exactly (the paper's
+E_{a'~pi}; greedy pi is one-hot). The agent also supplies the error model's architecture; nothing
+here knows which agent it serves.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ import torch.nn.functional as F
 from discor_platform import metrics
 from discor_platform.agents import fused
 from discor_platform.agents.flat import FlatOptimizer, flatten_
+from discor_platform.protocols import Weighed
 from discor_platform.weighting import temperature
 from discor_platform.weighting.base import Weighting
 
@@ -54,7 +56,6 @@ class DisCor(fused.Fusable, Weighting):
         self.power_discount, self.temperature = cfg.nstep_discount == "power", temperature.Temperature(cfg)
         self.shared_next_actions = cfg.next_actions == "shared"
         self.learning_steps = 0
-        self._delta_next_target = None  # Delta_bar(s', a3), computed in weights(), used in observe()
 
     @classmethod
     def build(cls, cfg, *, agent, device, **parts):
@@ -90,31 +91,33 @@ class DisCor(fused.Fusable, Weighting):
         return (1.0 - batch["terminated"]) * discount
 
     @torch.no_grad()
-    def weights(self, idx, batch, agent) -> torch.Tensor:
+    def weights(self, idx, batch, agent) -> Weighed:
+        """The weights, the agent's proposal for its update, and Delta_bar(s', a3) for observe()."""
         with _compute(agent):
             return self._weights(batch, agent)
 
-    def _weights(self, batch, agent) -> torch.Tensor:
+    def _weights(self, batch, agent) -> Weighed:
         # Shapes: [n_critics, B], or [K, n_critics, B] for K seeds trained together.
         next_obs, n = batch["next_obs"], batch["reward"].shape[-1]
         # Delta_bar at (s', a'') for the weights and at (s', a3) for the error target, in one
         # batched pass. Delta_bar does not change before observe() uses it, so this is exact.
         if agent.resample_error_actions and not self.shared_next_actions:
             both = torch.cat([next_obs, next_obs], dim=batch["reward"].dim() - 1)
-            actions = agent.propose_next_actions(both)
+            actions, proposal = agent.propose_next_actions(both)
             deltas = self._delta(self.error_target, both, actions)
-            delta_weights, self._delta_next_target = deltas[..., :n], deltas[..., n:]
+            delta_weights, delta_next_target = deltas[..., :n], deltas[..., n:]
             actions = actions[..., :n, :]
-        else:  # one proposal; a sampling agent keeps it for its own target (shared)
-            actions = (agent.propose_next_actions(next_obs, shared=True) if agent.resample_error_actions
-                       else agent.propose_next_actions(next_obs))
-            delta_weights = self._delta_next_target = self._next_delta(self.error_target, next_obs, actions, agent)
+        else:  # one proposal; a sampling agent's update bootstraps from it too (shared)
+            actions, proposal = agent.propose_next_actions(next_obs, shared=agent.resample_error_actions)
+            delta_weights = delta_next_target = self._next_delta(self.error_target, next_obs, actions, agent)
         if self.learning_steps < self.uniform_warmup_updates:
-            return torch.full((*self.tau.shape, n), 1.0 / n, device=self.tau.device)
+            return Weighed(torch.full((*self.tau.shape, n), 1.0 / n, device=self.tau.device), proposal,
+                           delta_next_target)
         if self.use_online_error_model:
             delta_weights = self._next_delta(self.error_model, next_obs, actions, agent)
         exponent = -self._bootstrap(batch, agent).unsqueeze(-2) * delta_weights / self.tau[..., None]
-        return torch.softmax(exponent, dim=-1)  # over the batch, one distribution per critic
+        # over the batch, one distribution per critic
+        return Weighed(torch.softmax(exponent, dim=-1), proposal, delta_next_target)
 
     @torch.no_grad()
     def error_values(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -127,10 +130,11 @@ class DisCor(fused.Fusable, Weighting):
         obs = torch.as_tensor(features, device=self.tau.device)
         return self.output(self.error_model.per_action(obs))[0].double().cpu().numpy()
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, idx, batch, info, agent, carry) -> Dict[str, torch.Tensor]:
+        """``carry``: Delta_bar(s', a3) from this step's weights()."""
         with torch.no_grad():
             bellman_error = (info["q"] - info["target"].unsqueeze(-2)).abs()  # Q_i before this step's update
-            error_target = bellman_error + self._bootstrap(batch, agent).unsqueeze(-2) * self._delta_next_target
+            error_target = bellman_error + self._bootstrap(batch, agent).unsqueeze(-2) * carry
         with _compute(agent):
             delta = self._delta(self.error_model, batch["obs"], batch["action"])
         per_critic_loss = ((delta - error_target) ** 2).mean(-1)

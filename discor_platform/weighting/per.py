@@ -66,7 +66,7 @@ class PER(Weighting):
         # The agents' loss is sum_b w_b delta_b^2; (w / B) makes it PER's mean of w delta^2.
         return torch.as_tensor(w / len(w), dtype=torch.float32, device=batch["reward"].device)
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, idx, batch, info, agent, carry=None) -> Dict[str, torch.Tensor]:
         td = info["td_error"].abs()  # [n_critics, B]
         td = td.max(0).values if self.reduce == "max" else td.mean(0)
         priority = (td.double().cpu().numpy() + self.eps) ** self.alpha
@@ -166,7 +166,7 @@ class DevicePER(PER):
         w = self.importance_weights(idx)
         return (w / len(w)).float()  # PER.weights: the agents' sum_b w_b delta_b^2 is PER's mean
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, idx, batch, info, agent, carry=None) -> Dict[str, torch.Tensor]:
         self.flush()
         td = info["td_error"].abs()
         td = td.max(0).values if self.reduce == "max" else td.mean(0)

@@ -133,5 +133,5 @@ class OracleSampled(TabularSampled):
         self.tau = self.temperature.after_weights(self.tau, error.ravel()[self.slot_sa[idx]].mean())
         return weights
 
-    def observe(self, idx, batch, info, agent) -> Dict[str, torch.Tensor]:
+    def observe(self, idx, batch, info, agent, carry=None) -> Dict[str, torch.Tensor]:
         return {DISCOR_TAU1: torch.tensor(self.logged_tau)}
