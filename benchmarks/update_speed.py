@@ -29,6 +29,7 @@ from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
+from discor_platform.protocols import Weighed
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
@@ -82,10 +83,11 @@ def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: 
         if fused_w is not None:
             learning_step(fused_w, agent, None, batch)
         else:
-            w = torch.stack([lw.weights(i, b, a) for (a, lw, _, _), i, b in zip(lanes, idx, batches)])
-            info = agent.update(batch, w)
+            # online_loop.OnlineLoop._learn's per-seed path: each seed's weights, one fused update
+            weighed = [Weighed.of(lw.weights(i, b, a)) for (a, lw, _, _), i, b in zip(lanes, idx, batches)]
+            info = agent.update(batch, torch.stack([w.weights for w in weighed]))
             for k, ((a, lw, _, _), i, b) in enumerate(zip(lanes, idx, batches)):
-                lw.observe(i, b, {n: v[k] for n, v in info.items()}, a)
+                lw.observe(i, b, {n: v[k] for n, v in info.items()}, a, weighed[k].carry)
     return step, seeds
 
 

@@ -90,7 +90,8 @@ def test_uniform_warmup_then_discor_weights():
     info = {"q": torch.zeros(2, 3), "target": torch.zeros(3)}
     warm = d.weights(None, _batch(), FakeAgent())
     assert torch.allclose(warm.weights, torch.full((2, 3), 1 / 3))
-    assert warm.carry is not None  # the error model learns during the warm-up too
+    # the error model learns during the warm-up too: Delta_bar(s', 0.5) for its target
+    assert torch.allclose(warm.carry, torch.tensor([[1.5, 2.5, 3.5], [2.5, 4.5, 6.5]]), atol=1e-6)
     d.observe(None, _batch(), info, FakeAgent(), warm.carry)
     assert not torch.allclose(d.weights(None, _batch(), FakeAgent()).weights, torch.full((2, 3), 1 / 3))
 

@@ -145,13 +145,50 @@ def test_sac_critic_target_and_discor_see_the_same_next_action_when_shared(next_
     torch.testing.assert_close(weighed.carry, delta_bar, atol=1e-6, rtol=0)
 
 
-def test_the_step_s_values_travel_in_the_weighed_not_on_the_objects():
-    """DisCor's weights() hands the agent's proposal and Delta_bar(s', a3) on as values: neither
-    the agent nor the weighting gains state between weights(), update() and observe()."""
+def _dqn_and_batch():
+    from discor_platform.agents.dqn import DQN
+    from discor_platform.config.schema import DQNConfig
+    from discor_platform.envs import EnvSpec
+
+    torch.manual_seed(0)
+    dqn = DQN(OmegaConf.structured(DQNConfig(hidden_sizes=[8], double=True, error_next_action="online")),
+              EnvSpec((3,), "discrete", 4, None, None, ["t"], False, 10), torch.device("cpu"))
+    g = torch.Generator().manual_seed(1)
+    batch = {"obs": torch.randn(6, 3, generator=g), "action": torch.randint(0, 4, (6,), generator=g),
+             "reward": torch.randn(6, generator=g), "next_obs": torch.randn(6, 3, generator=g),
+             "terminated": torch.zeros(6), "discount": torch.full((6,), 0.9)}
+    return dqn, batch
+
+
+@pytest.mark.parametrize("agent_name", ["sac", "double_dqn"])
+def test_the_step_s_values_travel_in_the_weighed_not_on_the_objects(agent_name):
+    """A learning step (weighting.learning_step, as the loop runs it) hands the agent's proposal
+    and Delta_bar(s', a3) on as values: the agent and DisCor hold no attribute afterwards that
+    they did not hold before (the proposal once was one: SAC's a', double DQN's Q(s', .))."""
+    from discor_platform.weighting import learning_step
+
+    agent, batch = _sac_and_batch() if agent_name == "sac" else _dqn_and_batch()
+    d = DisCor(OmegaConf.structured(DisCorConfig(next_actions="shared")), agent, torch.device("cpu"))
+    def attributes():  # every attribute's object: one set or replaced between the calls shows
+        return {k: id(v) for k, v in vars(agent).items()}, {k: id(v) for k, v in vars(d).items()}
+
+    before = attributes()
+    weighed = d.weights(None, batch, agent)
+    assert attributes() == before
+    assert weighed.proposal is not None and weighed.carry.shape == (agent.n_critics, 6)
+    learning_step(d, agent, None, batch)
+    assert (set(attributes()[0]), set(attributes()[1])) == (set(before[0]), set(before[1]))
+
+
+def test_the_learning_step_hands_sac_its_shared_next_action():
+    """Through learning_step, shared: the actor runs on B next rows once (DisCor's a', which the
+    critic target then uses), then on B rows for the actor loss; never a third pass."""
+    from discor_platform.weighting import learning_step
+
     sac, batch = _sac_and_batch()
     d = DisCor(OmegaConf.structured(DisCorConfig(next_actions="shared")), sac, torch.device("cpu"))
-    before = {k: v for k, v in vars(sac).items() if not isinstance(v, torch.Tensor)}, dict(vars(d))
-    weighed = d.weights(None, batch, sac)
-    after = {k: v for k, v in vars(sac).items() if not isinstance(v, torch.Tensor)}, dict(vars(d))
-    assert after == before
-    assert weighed.proposal[0].shape == (6, 2) and weighed.carry.shape == (2, 6)  # a' [B, A]; per critic
+    rows = []
+    hook = sac.actor.register_forward_hook(lambda m, inp, out: rows.append(inp[0].shape[0]))
+    learning_step(d, sac, None, batch)
+    hook.remove()
+    assert rows == [6, 6]

@@ -88,12 +88,16 @@ def test_the_two_readings_pick_different_greedy_actions_here():
 def test_double_dqn_reuses_the_online_pass_and_gets_the_same_target():
     batch = _batch()
     a, b = _agent(double=True), _agent(double=True)
+    c = _agent(double=True)
     probs, proposal = a.propose_next_actions(batch["next_obs"])  # Q(s', .) for the double-DQN target
     with torch.no_grad():
         assert torch.equal(proposal, a.q(batch["next_obs"])) and probs.shape == proposal.shape
     ya = a.update(batch, torch.full((6,), 1 / 6), proposal)["target"]
     yb = b.update(batch, torch.full((6,), 1 / 6))["target"]  # its own online pass
     assert torch.equal(ya, yb)
+    # the target's argmax is the proposal's: a proposal preferring other actions gives another target
+    yc = c.update(batch, torch.full((6,), 1 / 6), -proposal)["target"]
+    assert not torch.equal(yc, yb)
 
 
 def test_dopamine_rmsprop_a_few_steps_by_hand():

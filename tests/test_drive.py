@@ -37,3 +37,22 @@ def test_the_drive_ticks_its_governor_and_the_loop_beats(tmp_path, mode):
     assert loop.step == steps and governor.ticks == advances
     info = json.loads((tmp_path / str(cfg.seed) / "run.json").read_text())
     assert info["heartbeat"].startswith("20")  # the first beat comes with the first step
+
+
+def test_a_per_seed_distribution_proposing_next_actions_to_a_fused_agent_is_refused(tmp_path):
+    """With seeds= and a distribution weighing each seed apart (uniform here), the fused agent's
+    update takes one proposal for all seeds: a seed's own cannot be it, so the loop says so."""
+    from discor_platform.protocols import Weighed
+
+    cfg = compose_run(TINY + CASES["online"])
+    loop, lanes = build_loop(cfg, tmp_path, seeds=2)
+    assert loop.fused and loop.weighting is None  # the per-seed path
+    for seed in loop.lanes:  # each seed's own Uniform
+        own = seed.weighting.weights
+        seed.weighting.weights = lambda idx, batch, agent, own=own: Weighed(own(idx, batch, agent), proposal="a'")
+    try:
+        with pytest.raises(RuntimeError, match="weighting each seed apart cannot propose"):
+            loop.run(resumed=False, governor=CountingGovernor())
+    finally:
+        for lane in lanes:
+            lane.close()

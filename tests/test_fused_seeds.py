@@ -63,16 +63,20 @@ class _Noise:
         monkeypatch.setattr(sac.torch, "randn_like", lambda t: self.queue.pop(0).reshape(t.shape))
 
 
-@pytest.mark.parametrize("weighting, tasks", [("uniform", 1), ("discor", 1), ("discor", 3)])
+@pytest.mark.parametrize("weighting, tasks", [("uniform", 1), ("discor", 1), ("discor", 3), ("discor_shared", 1)])
 def test_fused_updates_equal_the_single_seed_updates(weighting, tasks, monkeypatch):
+    """discor_shared: DisCor's a' is the critic target's too, handed to update as the proposal."""
     K, B, steps = 3, 32, 5
+    shared = weighting == "discor_shared"
+    weighting = "discor" if shared else weighting
     spec = SPEC_MT if tasks > 1 else SPEC
     singles, reference = _agents(K, spec), _agents(K, spec)  # the same seeds: the same initialisation
     if tasks > 1:  # distinct temperatures per task, so using another task's would show in the targets
         for a in singles + reference:
             with torch.no_grad():
                 a.log_alpha.copy_(torch.tensor([0.05, 0.2, 1.0]).log())
-    dcfg = OmegaConf.structured(DisCorConfig(uniform_warmup_updates=1))
+    dcfg = OmegaConf.structured(DisCorConfig(uniform_warmup_updates=1,
+                                             next_actions="shared" if shared else "independent"))
     if weighting == "discor":
         def make_discor(agents):
             out = []
@@ -92,24 +96,27 @@ def test_fused_updates_equal_the_single_seed_updates(weighting, tasks, monkeypat
         eps_discor = _noise_per_seed(K, B, 2, 1000 + step)
         # the unfused route, seed by seed
         for k in range(K):
-            if weighting == "discor":
-                noise.queue = [eps_discor[k]]
+            if weighting == "discor":  # shared: a' ~ pi(.|s') drawn here, for both
+                noise.queue = [eps[k][B:]] if shared else [eps_discor[k]]
                 w = ref_discor[k].weights(None, batches[k], reference[k])
+                assert (w.proposal is not None) == shared
             else:
                 w = Weighed(torch.full((B,), 1.0 / B))
-            noise.queue = [eps[k][:B], eps[k][B:]]  # a ~ pi(.|s), then a' ~ pi(.|s')
+            # a ~ pi(.|s), then a' ~ pi(.|s') unless proposed
+            noise.queue = [eps[k][:B]] if shared else [eps[k][:B], eps[k][B:]]
             info = reference[k].update(batches[k], w.weights, w.proposal)
             if weighting == "discor":
                 ref_discor[k].observe(None, batches[k], info, reference[k], w.carry)
         # the fused route, all seeds at once
         stacked = stack_batches(batches)
         if weighting == "discor":
-            noise.queue = [eps_discor]
+            noise.queue = [eps[:, B:]] if shared else [eps_discor]
             w = fused_discor.weights(None, stacked, fused)
         else:
             w = Weighed(torch.full((K, B), 1.0 / B))
-        noise.queue = [eps[:, :B], eps[:, B:]]
+        noise.queue = [eps[:, :B]] if shared else [eps[:, :B], eps[:, B:]]
         info = fused.update(stacked, w.weights, w.proposal)
+        assert noise.queue == []  # every draw made, none more (a third would raise)
         if weighting == "discor":
             stats = fused_discor.observe(None, stacked, info, fused, w.carry)
             assert stats["discor_tau1"].shape == (K,)

@@ -103,7 +103,8 @@ class DisCor(fused.Fusable, Weighting):
         # batched pass. Delta_bar does not change before observe() uses it, so this is exact.
         if agent.resample_error_actions and not self.shared_next_actions:
             both = torch.cat([next_obs, next_obs], dim=batch["reward"].dim() - 1)
-            actions, proposal = agent.propose_next_actions(both)
+            actions, _ = agent.propose_next_actions(both)  # 2B rows: nothing the update could reuse
+            proposal = None
             deltas = self._delta(self.error_target, both, actions)
             delta_weights, delta_next_target = deltas[..., :n], deltas[..., n:]
             actions = actions[..., :n, :]
