@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Are two commits' results the same bytes? Runs the quickstart (9 runs), a seeds=2 DisCor-SAC run,
 # a tabular exact-mode DisCor run, the three sampled-mode tabular distributions (onpolicy,
-# uniform_sa, discor_oracle) and a Pong DisCor-DQN smoke run at each commit (a git worktree
+# uniform_sa, discor_oracle), a Pong DisCor-DQN smoke run, DisCor-SAC with a shared next action and
+# double DisCor-DQN on CartPole (the paths where the agent reuses its proposal) at each commit (a git worktree
 # each, one after the other; one torch thread each, as the thread governor would pick another count
 # on a loaded machine and change the last bits of a sum), then compares every eval.csv by path.
 #   bash benchmarks/bit_identity.sh <old-commit> [<new-commit>, default HEAD]
@@ -29,7 +30,12 @@ for c in "$old" "$new"; do
        trainer.progress_bar=false threads=1 hydra.run.dir="$out/sampled_$w" >/dev/null || exit 1
    done &&
    "$PY" -m discor_platform experiment=smoke env=pong algo=discor_dqn trainer.progress_bar=false threads=1 \
-     hydra.run.dir="$out/pong" >/dev/null)
+     hydra.run.dir="$out/pong" >/dev/null &&
+   "$PY" -m discor_platform env=pendulum algo=discor_sac algo.weighting.next_actions=shared trainer.total_steps=1500 \
+     trainer.warmup_steps=500 trainer.eval_every=750 trainer.progress_bar=false threads=1 \
+     hydra.run.dir="$out/shared" >/dev/null &&
+   "$PY" -m discor_platform experiment=smoke env=cartpole algo=discor_dqn algo.double=true trainer.progress_bar=false \
+     threads=1 hydra.run.dir="$out/double" >/dev/null)
   touch "$out/.done"
   git worktree remove --force "$tree"
 done
