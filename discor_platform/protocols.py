@@ -142,3 +142,25 @@ class DrivenLoop(Protocol):
     def checkpoint(self) -> None: ...
     def log_partial(self, to_sinks: bool = True) -> None: ...
 
+
+def call_mismatch(cls: type, protocol: type):
+    """How ``cls`` fails to be called as the loops call ``protocol``'s methods (every parameter
+    positional, in the protocol's order), as a phrase, else None: a plug-in's override is checked
+    before any compute, not at its first learning step."""
+    import inspect
+
+    for name, spec in inspect.getmembers(protocol, inspect.isfunction):
+        if name.startswith("_"):
+            continue
+        params = list(inspect.signature(spec).parameters)
+        call = f"{name}({', '.join(params)})"
+        if not callable(inspect.getattr_static(cls, name, None)):
+            return f"has no method {call}"
+        own = inspect.signature(getattr(cls, name))
+        try:
+            own.bind(None, *params[1:])
+        except TypeError:
+            bare = own.replace(parameters=[q.replace(annotation=q.empty) for q in own.parameters.values()],
+                               return_annotation=own.empty)
+            return f"has {name}{bare}, which cannot take the loop's call {call}"
+    return None

@@ -125,3 +125,23 @@ def test_a_plugin_runs_only_in_the_mode_its_class_is_for(tmp_path):
     assert stranger.returncode == 2 and "Traceback" not in stranger.stderr
     assert "algo.weighting._target_='collections.OrderedDict' is not a training distribution" in stranger.stderr
     assert not (tmp_path / "results").exists()
+
+
+OLD_OBSERVE = TOY + '''
+
+class NoCarry(RewardWeighted):
+    """observe as it was before DisCor's proposal became a value: no carry."""
+
+    def observe(self, idx, batch, info, agent):
+        return {}
+'''
+
+
+def test_a_plugin_method_the_loop_cannot_call_is_refused_before_any_compute(tmp_path):
+    args, env = plugin(tmp_path, "toy_weighting", OLD_OBSERVE, "algo/weighting", "reward_weighted", YAML)
+    proc = cli(TINY + args + ["algo.weighting._target_=toy_weighting.NoCarry"], tmp_path, env=env, check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stderr.strip().splitlines()[-1].endswith(
+        "algo.weighting._target_='toy_weighting.NoCarry': NoCarry has observe(self, idx, batch, info, agent), which "
+        "cannot take the loop's call observe(self, idx, batch, info, agent, carry) (docs/extending.md)"), proc.stderr
+    assert not (tmp_path / "results").exists()

@@ -28,7 +28,9 @@ RUNS = [(case, 0) for case in ONLINE] + [(case, 2) for case in FUSABLE]
 @pytest.mark.parametrize("case,seeds", RUNS, ids=[f"{c} seeds={k}" for c, k in RUNS])
 def test_every_online_part_satisfies_its_protocol(tmp_path, case, seeds):
     cfg = compose_run(TINY + ONLINE[case])
-    assert implementation(cfg.algo.weighting, "online").fusable == (case in FUSABLE)
+    cls = implementation(cfg.algo.weighting, "online")
+    assert cls.fusable == (case in FUSABLE)
+    assert p.call_mismatch(cls, p.Weighting) is None  # callable as the loop calls it
     loop, lanes = build_loop(cfg, tmp_path, seeds)
     try:
         assert isinstance(loop, p.DrivenLoop)
@@ -51,6 +53,7 @@ def test_every_exact_part_satisfies_its_protocol(tmp_path, weighting):
         loop = lane.trainer
         assert isinstance(loop, p.DrivenLoop) and isinstance(loop.agent, p.ExactAgent)
         assert isinstance(loop.weighting, p.ExactWeighting) and isinstance(loop.evaluator, p.Evaluator)
+        assert p.call_mismatch(type(loop.weighting), p.ExactWeighting) is None
     finally:
         lane.close()
 
@@ -68,6 +71,28 @@ def test_a_part_missing_a_method_does_not_satisfy_it():
 
     assert not isinstance(NoObserve(), p.Weighting)
     assert not isinstance(object(), p.DrivenLoop)
+
+
+def test_a_method_the_loop_cannot_call_is_named():
+    """isinstance checks names only; call_mismatch checks that the loop's positional call binds."""
+    from discor_platform.weighting.exact import ExactUniform, ExactWeighting
+    from discor_platform.weighting.uniform import Uniform
+
+    class NoCarry(Uniform):  # the observe of before the proposal became a value
+        def observe(self, idx, batch, info, agent): ...
+
+    class KeywordOnly(ExactWeighting):
+        def distribution(self, *, target): ...
+
+    class NoDistribution(ExactWeighting):
+        pass
+
+    assert p.call_mismatch(NoCarry, p.Weighting) == ("has observe(self, idx, batch, info, agent), which cannot take "
+                                                     "the loop's call observe(self, idx, batch, info, agent, carry)")
+    assert p.call_mismatch(KeywordOnly, p.ExactWeighting) == ("has distribution(self, *, target), which cannot "
+                                                              "take the loop's call distribution(self, target)")
+    assert p.call_mismatch(NoDistribution, p.ExactWeighting) == "has no method distribution(self, target)"
+    assert p.call_mismatch(Uniform, p.Weighting) is None and p.call_mismatch(ExactUniform, p.ExactWeighting) is None
 
 
 def test_every_env_suite_declares_what_it_is():

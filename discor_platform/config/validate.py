@@ -136,6 +136,7 @@ def _schema(node):
         return OmegaConf.get_type(node)
     from hydra.utils import get_class
 
+    from discor_platform import protocols
     from discor_platform.weighting.base import Weighting
     from discor_platform.weighting.exact import ExactWeighting
 
@@ -149,6 +150,10 @@ def _schema(node):
              f"algo.weighting._target_={target!r} is not a training distribution: derive it from "
              "discor_platform.weighting.base.Weighting (sampled mode, the online loop) or "
              "discor_platform.weighting.exact.ExactWeighting (exact mode)")
+    mismatch = protocols.call_mismatch(cls, protocols.Weighting if issubclass(cls, Weighting)
+                                       else protocols.ExactWeighting)
+    if mismatch is not None:  # an observe without carry, say, would fail only at the first learning step
+        raise ConfigError(f"algo.weighting._target_={target!r}: {cls.__name__} {mismatch} (docs/extending.md)")
     return cls
 
 
