@@ -107,7 +107,9 @@ def timed(step, n: int) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser()
-    p.add_argument("--algos", nargs="*", default=["sac", "per_sac", "discor_sac"])
+    # HalfCheetah's continuous sizes: the SAC family only (a DQN needs discrete actions)
+    p.add_argument("--algos", nargs="*", default=["sac", "per_sac", "discor_sac"],
+                   choices=["sac", "per_sac", "discor_sac"])
     p.add_argument("--seeds", type=int, default=4)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--updates", type=int, default=150)
