@@ -5,6 +5,8 @@ defaults:
   - env: pendulum
   - trainer: default
   - logger: csv
+  # mode=exact: algo=fqi with trainer=exact (exact FQI on a tabular MDP) as one choice
+  - optional mode: null
   # An env's settings for one algorithm (env=cartpole algo=dqn: a tuned zoo's), where it has
   # them: after both, before a preset and the command line, which may override them.
   - optional protocol/env_algo@_global_: ${env}_${algo}

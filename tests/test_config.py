@@ -32,6 +32,8 @@ def test_every_option_composes_and_validates(group, option):
         overrides = exact + overrides  # exact-mode parts need the other two and a tabular env
     elif option in SAMPLED_ONLY_WEIGHTINGS:
         overrides += ["env=grid16randomobs", "algo=dqn"]
+    elif group == "mode":  # mode=exact chooses algo and trainer itself: it needs only a tabular env
+        overrides += ["env=grid16randomobs"]
     elif group == "env" and option in MDP_NAMES:
         overrides += ["algo=dqn"]
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):

@@ -16,7 +16,7 @@ from conftest import _assert_same_tree, _final, _reference_and_killed
 
 register()
 FAST = ["trainer.progress_bar=false", "threads=1"]
-EXACT = ["algo=fqi", "trainer=exact"] + FAST
+EXACT = ["mode=exact"] + FAST  # algo=fqi trainer=exact in one knob (test_mode_exact_is_fqi_with_the_exact_trainer)
 
 
 def _rows(path: Path):
@@ -138,7 +138,9 @@ BAD = [
     (["env=cartpole", "algo=dqn", "algo/weighting=discor_oracle"],
      "algo/weighting=discor_oracle needs the exact model of a tabular MDP"),
     (["env=grid16randomobs"], "the tabular MDPs have discrete actions"),
-    (["env=grid16randomobs", "algo=fqi"], "exact mode is algo=fqi with trainer=exact (both)"),
+    (["env=grid16randomobs", "algo=fqi"], "exact mode is mode=exact (algo=fqi with trainer=exact, both)"),
+    (["env=grid16randomobs", "mode=exact", "algo=dqn"], "exact mode is mode=exact (algo=fqi with trainer=exact"),
+    (["env=cartpole", "mode=exact"], "algo=fqi needs an exact model, but env=cartpole"),
     (["env=cartpole", "algo=fqi", "trainer=exact"], "algo=fqi needs an exact model, but env=cartpole"),
     (["env=cartpole", "algo=dqn", "trainer=exact"], "trainer=exact needs an exact model"),
     (["env=grid16randomobs", "algo=dqn", "algo/weighting=replay"], "exact mode only"),
@@ -156,3 +158,16 @@ def test_bad_tabular_input_is_refused_before_any_compute(workdir, args, message)
     assert len(lines) == 1 and lines[0].startswith("discor_platform: error: "), proc.stderr
     assert message in lines[0]
     assert not Path(workdir, "results").exists()
+
+
+@pytest.mark.parametrize("extra", [["algo/weighting=discor"], ["experiment=smoke", "algo/weighting=replay"],
+                                   ["env=tree", "algo/weighting=discor_oracle", "algo.network=tabular"]])
+def test_mode_exact_is_fqi_with_the_exact_trainer(extra):
+    """One knob, the same config (so the same run, hash and results) as the two choices it makes."""
+    from omegaconf import OmegaConf
+
+    with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
+        one = compose("config", overrides=["env=cliffwalk", "mode=exact"] + extra)
+        two = compose("config", overrides=["env=cliffwalk", "algo=fqi", "trainer=exact"] + extra)
+    assert one.algo.name == "fqi" and one.trainer.source == "exact"
+    assert OmegaConf.to_container(one) == OmegaConf.to_container(two)

@@ -39,7 +39,7 @@ def _one_line(err: Exception) -> str:
         # The tabular protocol sets DQN/FQI keys; only a discrete-action algorithm has them.
         return (f"the tabular MDPs have discrete actions and their protocol sets {cause.full_key}, which this "
                 "algorithm does not have; valid choices: algo=dqn|per_dqn|discor_dqn (sampled mode) or "
-                "algo=fqi trainer=exact (exact mode)")
+                "mode=exact (exact FQI)")
     if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and dataclasses.is_dataclass(cause.object_type):
         fields = [f.name for f in dataclasses.fields(cause.object_type)]
         return unknown_key(cause.full_key, fields, renamed=renamed_of(cause.object_type))

@@ -166,12 +166,12 @@ def check_sources(cfg: DictConfig) -> None:
         _require(tabular, f"{'algo=fqi' if algo == 'fqi' else 'trainer=exact'} needs an exact model, but "
                           f"env={env.name} is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
         _require(algo == "fqi" and source == "exact",
-                 "exact mode is algo=fqi with trainer=exact (both); for sampled mode on a tabular env use "
+                 "exact mode is mode=exact (algo=fqi with trainer=exact, both); for sampled mode on a tabular env use "
                  "algo=dqn|per_dqn|discor_dqn with the default trainer")
     sources = _schema(w).sources
     if "online" not in sources:
         what = " (a mixture of past on-policy visitations)" if w.name == "replay" else ""
-        _require(source == "exact", f"algo/weighting={w.name}{what} is exact mode only (algo=fqi trainer=exact); in "
+        _require(source == "exact", f"algo/weighting={w.name}{what} is exact mode only (mode=exact); in "
                                     "sampled mode the replay buffer is algo/weighting=uniform")
     if "exact" not in sources:
         _require(source == "online", f"algo/weighting={w.name} is sampled mode only; exact mode's Unif(s, a) is "
@@ -212,7 +212,7 @@ def check_compatible(cfg: DictConfig) -> None:
 def device_replay_unsupported(cfg: DictConfig) -> str | None:
     """Why this run's replay cannot live on the learner's device (None: it can)."""
     if cfg.trainer.source == "exact":
-        return "exact mode (trainer=exact) has no replay buffer"
+        return "exact mode (mode=exact) has no replay buffer"
     if not _implementation(cfg.algo.weighting, "online").on_device:
         return (f"algo.weighting={cfg.algo.weighting.name} samples on the host; on the device: "
                 f"{_weightings(lambda c: c.on_device)}")

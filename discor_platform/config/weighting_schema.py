@@ -124,10 +124,10 @@ class DisCorConfig(WeightingConfig):
     def check(cls, w, source: str) -> None:
         cls.check_temperature(w)
         if source == "online":
-            require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (algo=fqi "
-                                               "trainer=exact); online DisCor re-weights its replay batches")
-            require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only (algo=fqi "
-                                            "trainer=exact): it needs the MDP's model; online DisCor learns its "
+            require(w.exact_base == "uniform", "algo.weighting.exact_base is exact mode only (mode=exact); "
+                                               "online DisCor re-weights its replay batches")
+            require(w.delta_init == "zero", f"algo.weighting.delta_init={w.delta_init} is exact mode only "
+                                            "(mode=exact): it needs the MDP's model; online DisCor learns its "
                                             "error model")
             require(w.tau_rule == "moving_average", "algo.weighting.tau_rule=mean_exponent is tabular only (exact "
                                                     "mode, or the sampled discor_oracle); online DisCor's tau is the "
