@@ -144,23 +144,41 @@ class DrivenLoop(Protocol):
 
 
 def call_mismatch(cls: type, protocol: type):
-    """How ``cls`` fails to be called as the loops call ``protocol``'s methods (every parameter
-    positional, in the protocol's order), as a phrase, else None: a plug-in's override is checked
-    before any compute, not at its first learning step."""
+    """How ``cls`` fails to be called as the loops call ``protocol``'s methods on an instance
+    (every parameter positional, in the protocol's order), as a phrase naming the method as bound
+    (self taken), else None: a plug-in's override is checked before any compute, not at its first
+    learning step."""
     import inspect
 
     for name, spec in inspect.getmembers(protocol, inspect.isfunction):
         if name.startswith("_"):
             continue
         params = list(inspect.signature(spec).parameters)
-        call = f"{name}({', '.join(params)})"
-        if not callable(inspect.getattr_static(cls, name, None)):
+        call = f"{name}({', '.join(params[1:])})"  # as bound: self is the loop's object
+        method = _as_an_instance_has_it(cls, name)
+        if method is None:
             return f"has no method {call}"
-        own = inspect.signature(getattr(cls, name))
         try:
-            own.bind(None, *params[1:])
+            own = inspect.signature(method)
+        except (TypeError, ValueError):  # a callable without a signature (a builtin): nothing to check
+            continue
+        try:
+            own.bind(*params[1:])
         except TypeError:
             bare = own.replace(parameters=[q.replace(annotation=q.empty) for q in own.parameters.values()],
                                return_annotation=own.empty)
             return f"has {name}{bare}, which cannot take the loop's call {call}"
     return None
+
+
+def _as_an_instance_has_it(cls: type, name: str):
+    """``cls``'s attribute ``name`` bound as an instance sees it (self or cls taken: a plain,
+    static or class method, a partialmethod), or None where it is none or not callable."""
+    import inspect
+
+    raw = inspect.getattr_static(cls, name, None)
+    try:
+        bound = type(raw).__get__(raw, object.__new__(cls), cls)
+    except (AttributeError, TypeError):  # not a descriptor, or no bare instance of cls
+        bound = raw
+    return bound if callable(bound) else None

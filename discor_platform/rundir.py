@@ -33,6 +33,16 @@ def _override_key(override: str) -> str:
     return override.split("=", 1)[0].lstrip("+~")
 
 
+def _spelled_out(overrides: List[str]) -> List[str]:
+    """``mode=exact`` as the pair it chooses (conf/mode/exact.yaml): algo=fqi is in the path,
+    trainer=exact goes into the hash, so either spelling finds the same run directory."""
+    modes = [o for o in overrides if _override_key(o) == "mode" and o.split("=", 1)[-1].strip("'\"") == "exact"]
+    rest = [o for o in overrides if o not in modes]
+    if modes and not any(_override_key(o) == "trainer" for o in rest):
+        rest.append("trainer=exact")
+    return rest
+
+
 def without_seed(overrides: Iterable[str]) -> List[str]:
     """The overrides less ``seed=`` and ``seeds=`` (a seed's own command, a configuration's)."""
     return [str(o) for o in overrides if _override_key(str(o)) not in ("seed", "seeds")]
@@ -61,7 +71,7 @@ def env_label(choice, overrides: Iterable[str]) -> str:
 
 def _name(choices, overrides, seed, named_env: bool) -> str:
     named = _NAMED | (set(ENV_NAMED) if named_env else set())
-    extra = sorted(o for o in overrides
+    extra = sorted(o for o in _spelled_out(overrides)
                    if _override_key(o) not in named and not _override_key(o).startswith("hydra")
                    and _is_identity(_override_key(o)))
     algo = str(choices["algo"])

@@ -142,6 +142,6 @@ def test_a_plugin_method_the_loop_cannot_call_is_refused_before_any_compute(tmp_
     proc = cli(TINY + args + ["algo.weighting._target_=toy_weighting.NoCarry"], tmp_path, env=env, check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert proc.stderr.strip().splitlines()[-1].endswith(
-        "algo.weighting._target_='toy_weighting.NoCarry': NoCarry has observe(self, idx, batch, info, agent), which "
-        "cannot take the loop's call observe(self, idx, batch, info, agent, carry) (docs/extending.md)"), proc.stderr
+        "algo.weighting._target_='toy_weighting.NoCarry': NoCarry has observe(idx, batch, info, agent), which "
+        "cannot take the loop's call observe(idx, batch, info, agent, carry) (docs/extending.md)"), proc.stderr
     assert not (tmp_path / "results").exists()

@@ -74,7 +74,12 @@ def test_a_part_missing_a_method_does_not_satisfy_it():
 
 
 def test_a_method_the_loop_cannot_call_is_named():
-    """isinstance checks names only; call_mismatch checks that the loop's positional call binds."""
+    """isinstance checks names only; call_mismatch checks that the loop's positional call binds,
+    to the method as an instance has it (plain, static, class, partialmethod, decorated)."""
+    import functools
+
+    import torch
+
     from discor_platform.weighting.exact import ExactUniform, ExactWeighting
     from discor_platform.weighting.uniform import Uniform
 
@@ -87,11 +92,31 @@ def test_a_method_the_loop_cannot_call_is_named():
     class NoDistribution(ExactWeighting):
         pass
 
-    assert p.call_mismatch(NoCarry, p.Weighting) == ("has observe(self, idx, batch, info, agent), which cannot take "
-                                                     "the loop's call observe(self, idx, batch, info, agent, carry)")
-    assert p.call_mismatch(KeywordOnly, p.ExactWeighting) == ("has distribution(self, *, target), which cannot "
-                                                              "take the loop's call distribution(self, target)")
-    assert p.call_mismatch(NoDistribution, p.ExactWeighting) == "has no method distribution(self, target)"
+    class StaticWithSelf(Uniform):
+        @staticmethod
+        def on_add(self, idx): ...
+
+    class EveryKind(Uniform):  # each a valid way to write the protocol's methods
+        @staticmethod
+        def on_add(idx): ...
+
+        @classmethod
+        def sample(cls, replay, batch_size, rng, step): ...
+
+        def _weights(self, idx, batch, agent, scale): ...
+        weights = functools.partialmethod(_weights, scale=2.0)
+
+        @torch.no_grad()
+        def observe(self, *args, **kwargs): ...
+
+    assert p.call_mismatch(NoCarry, p.Weighting) == ("has observe(idx, batch, info, agent), which cannot take the "
+                                                     "loop's call observe(idx, batch, info, agent, carry)")
+    assert p.call_mismatch(KeywordOnly, p.ExactWeighting) == ("has distribution(*, target), which cannot take the "
+                                                              "loop's call distribution(target)")
+    assert p.call_mismatch(NoDistribution, p.ExactWeighting) == "has no method distribution(target)"
+    assert p.call_mismatch(StaticWithSelf, p.Weighting) == ("has on_add(self, idx), which cannot take the loop's "
+                                                            "call on_add(idx)")
+    assert p.call_mismatch(EveryKind, p.Weighting) is None
     assert p.call_mismatch(Uniform, p.Weighting) is None and p.call_mismatch(ExactUniform, p.ExactWeighting) is None
 
 

@@ -138,11 +138,14 @@ BAD = [
     (["env=cartpole", "algo=dqn", "algo/weighting=discor_oracle"],
      "algo/weighting=discor_oracle needs the exact model of a tabular MDP"),
     (["env=grid16randomobs"], "the tabular MDPs have discrete actions"),
-    (["env=grid16randomobs", "algo=fqi"], "exact mode is mode=exact (algo=fqi with trainer=exact, both)"),
-    (["env=grid16randomobs", "mode=exact", "algo=dqn"], "exact mode is mode=exact (algo=fqi with trainer=exact"),
-    (["env=cartpole", "mode=exact"], "algo=fqi needs an exact model, but env=cartpole"),
-    (["env=cartpole", "algo=fqi", "trainer=exact"], "algo=fqi needs an exact model, but env=cartpole"),
-    (["env=cartpole", "algo=dqn", "trainer=exact"], "trainer=exact needs an exact model"),
+    (["env=grid16randomobs", "algo=fqi"], "exact mode is mode=exact (algo=fqi with trainer=exact, both), but this "
+                                          "run has algo=fqi with trainer.source=online"),
+    (["env=grid16randomobs", "mode=exact", "algo=dqn"], "but this run has algo=dqn with trainer.source=exact"),
+    (["env=grid16randomobs", "mode=exact", "experiment=tabular_sampled"], "this run has algo=dqn with trainer.source"),
+    (["env=cartpole", "mode=exact"], "exact mode (mode=exact, or algo=fqi with trainer=exact) needs an exact model, "
+                                     "but env=cartpole is not a tabular MDP"),
+    (["env=cartpole", "algo=fqi", "trainer=exact"], "needs an exact model, but env=cartpole"),
+    (["env=cartpole", "algo=dqn", "trainer=exact"], "needs an exact model, but env=cartpole"),
     (["env=grid16randomobs", "algo=dqn", "algo/weighting=replay"], "exact mode only"),
     (["env=grid16randomobs", "algo=fqi", "trainer=exact", "algo/weighting=uniform_sa"], "sampled mode only"),
     (["env=grid16randomobs", "algo=fqi", "trainer=exact", "algo.network=lookup"], "valid choices: mlp, tabular"),
@@ -163,11 +166,17 @@ def test_bad_tabular_input_is_refused_before_any_compute(workdir, args, message)
 @pytest.mark.parametrize("extra", [["algo/weighting=discor"], ["experiment=smoke", "algo/weighting=replay"],
                                    ["env=tree", "algo/weighting=discor_oracle", "algo.network=tabular"]])
 def test_mode_exact_is_fqi_with_the_exact_trainer(extra):
-    """One knob, the same config (so the same run, hash and results) as the two choices it makes."""
+    """One knob, the same config and the same run directory (so a run made with one spelling
+    resumes with the other) as the two choices it makes."""
     from omegaconf import OmegaConf
 
+    from discor_platform.rundir import run_dir_name
+
     with initialize_config_dir(config_dir=config_dir(), version_base="1.3"):
-        one = compose("config", overrides=["env=cliffwalk", "mode=exact"] + extra)
-        two = compose("config", overrides=["env=cliffwalk", "algo=fqi", "trainer=exact"] + extra)
+        one, two = (compose("config", overrides=["env=cliffwalk"] + choice + extra, return_hydra_config=True)
+                    for choice in (["mode=exact"], ["algo=fqi", "trainer=exact"]))
     assert one.algo.name == "fqi" and one.trainer.source == "exact"
-    assert OmegaConf.to_container(one) == OmegaConf.to_container(two)
+    jobs = [{k: v for k, v in OmegaConf.to_container(c).items() if k != "hydra"} for c in (one, two)]
+    assert jobs[0] == jobs[1]
+    dirs = [run_dir_name(c.hydra.runtime.choices, c.hydra.overrides.task, 0) for c in (one, two)]
+    assert dirs[0] == dirs[1] and "/fqi-" in dirs[0], dirs

@@ -143,7 +143,7 @@ class DQNConfig(OnlineAlgoConfig):
 
 @dataclass
 class FQIConfig(AlgoConfig):
-    """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact;
+    """Exact fitted Q-iteration on a tabular MDP (Fu et al. 2019): needs trainer=exact (mode=exact);
     trainer.total_steps counts FQI iterations. Defaults: tabular.md sections 5 and 9."""
     name: str = "fqi"
     agent_class: ClassVar[str] = "discor_platform.agents.fqi.FQI"

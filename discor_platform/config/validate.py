@@ -163,11 +163,13 @@ def check_sources(cfg: DictConfig) -> None:
     algo, source, env, w = cfg.algo.name, cfg.trainer.source, cfg.env, cfg.algo.weighting
     tabular = env.suite == "tabular"
     if algo == "fqi" or source == "exact":
-        _require(tabular, f"{'algo=fqi' if algo == 'fqi' else 'trainer=exact'} needs an exact model, but "
+        _require(tabular, f"exact mode (mode=exact, or algo=fqi with trainer=exact) needs an exact model, but "
                           f"env={env.name} is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
+        # a preset's or a later choice of algo or trainer replaces mode=exact's: name what won
         _require(algo == "fqi" and source == "exact",
-                 "exact mode is mode=exact (algo=fqi with trainer=exact, both); for sampled mode on a tabular env use "
-                 "algo=dqn|per_dqn|discor_dqn with the default trainer")
+                 f"exact mode is mode=exact (algo=fqi with trainer=exact, both), but this run has algo={algo} with "
+                 f"trainer.source={source}; for sampled mode on a tabular env use algo=dqn|per_dqn|discor_dqn with "
+                 "the default trainer")
     sources = _schema(w).sources
     if "online" not in sources:
         what = " (a mixture of past on-policy visitations)" if w.name == "replay" else ""
