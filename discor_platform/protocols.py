@@ -147,7 +147,8 @@ def call_mismatch(cls: type, protocol: type):
     """How ``cls`` fails to be called as the loops call ``protocol``'s methods on an instance
     (every parameter positional, in the protocol's order), as a phrase naming the method as bound
     (self taken), else None: a plug-in's override is checked before any compute, not at its first
-    learning step."""
+    learning step. Nothing of ``cls`` is run: no instance is made, no property read."""
+    import functools
     import inspect
 
     for name, spec in inspect.getmembers(protocol, inspect.isfunction):
@@ -155,7 +156,10 @@ def call_mismatch(cls: type, protocol: type):
             continue
         params = list(inspect.signature(spec).parameters)
         call = f"{name}({', '.join(params[1:])})"  # as bound: self is the loop's object
-        method = _as_an_instance_has_it(cls, name)
+        raw = inspect.getattr_static(cls, name, None)
+        if isinstance(raw, (property, functools.cached_property)):
+            continue  # computed per instance: nothing to check without making one
+        method = _bound(raw, cls)
         if method is None:
             return f"has no method {call}"
         try:
@@ -171,14 +175,14 @@ def call_mismatch(cls: type, protocol: type):
     return None
 
 
-def _as_an_instance_has_it(cls: type, name: str):
-    """``cls``'s attribute ``name`` bound as an instance sees it (self or cls taken: a plain,
-    static or class method, a partialmethod), or None where it is none or not callable."""
-    import inspect
+_STAND_IN = object()  # what a method is bound to for its signature: no instance of the class is made
 
-    raw = inspect.getattr_static(cls, name, None)
+
+def _bound(raw, cls: type):
+    """A class attribute as an instance has it (self or cls taken: a plain, static or class
+    method, a partialmethod), or None where it is none or not callable."""
     try:
-        bound = type(raw).__get__(raw, object.__new__(cls), cls)
-    except (AttributeError, TypeError):  # not a descriptor, or no bare instance of cls
+        bound = type(raw).__get__(raw, _STAND_IN, cls)
+    except AttributeError:  # not a descriptor: the attribute itself
         bound = raw
     return bound if callable(bound) else None

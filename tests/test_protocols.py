@@ -77,6 +77,7 @@ def test_a_method_the_loop_cannot_call_is_named():
     """isinstance checks names only; call_mismatch checks that the loop's positional call binds,
     to the method as an instance has it (plain, static, class, partialmethod, decorated)."""
     import functools
+    import gc
 
     import torch
 
@@ -95,6 +96,16 @@ def test_a_method_the_loop_cannot_call_is_named():
     class StaticWithSelf(Uniform):
         @staticmethod
         def on_add(self, idx): ...
+
+    made = []
+
+    class Untouched(Uniform):  # neither made nor read: __del__ would count one, the property raise
+        def __del__(self):
+            made.append(self)
+
+        @property
+        def sample(self):
+            raise KeyError("a property was read")
 
     class EveryKind(Uniform):  # each a valid way to write the protocol's methods
         @staticmethod
@@ -116,7 +127,9 @@ def test_a_method_the_loop_cannot_call_is_named():
     assert p.call_mismatch(NoDistribution, p.ExactWeighting) == "has no method distribution(target)"
     assert p.call_mismatch(StaticWithSelf, p.Weighting) == ("has on_add(self, idx), which cannot take the loop's "
                                                             "call on_add(idx)")
-    assert p.call_mismatch(EveryKind, p.Weighting) is None
+    assert p.call_mismatch(EveryKind, p.Weighting) is None and p.call_mismatch(Untouched, p.Weighting) is None
+    gc.collect()
+    assert made == []
     assert p.call_mismatch(Uniform, p.Weighting) is None and p.call_mismatch(ExactUniform, p.ExactWeighting) is None
 
 

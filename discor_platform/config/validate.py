@@ -164,7 +164,8 @@ def check_sources(cfg: DictConfig) -> None:
     tabular = env.suite == "tabular"
     if algo == "fqi" or source == "exact":
         _require(tabular, f"exact mode (mode=exact, or algo=fqi with trainer=exact) needs an exact model, but "
-                          f"env={env.name} is not a tabular MDP; tabular envs: {', '.join(_tabular_envs())}")
+                          f"env={env.name} is not a tabular MDP (this run: algo={algo}, trainer.source={source}); "
+                          f"tabular envs: {', '.join(_tabular_envs())}")
         # a preset's or a later choice of algo or trainer replaces mode=exact's: name what won
         _require(algo == "fqi" and source == "exact",
                  f"exact mode is mode=exact (algo=fqi with trainer=exact, both), but this run has algo={algo} with "
