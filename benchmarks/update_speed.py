@@ -29,11 +29,10 @@ from discor_platform.__main__ import config_dir
 from discor_platform.agents import make_agent
 from discor_platform.config.schema import register
 from discor_platform.envs import EnvSpec
-from discor_platform.protocols import Weighed
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.lane import set_determinism
 from discor_platform.replay.ring import ReplayBuffer
-from discor_platform.weighting import learning_step, make_weighting
+from discor_platform.weighting import learning_step, make_weighting, per_seed_update
 
 SPEC = EnvSpec((17,), "continuous", 6, None, None, ["t"], False, 1000)
 FILL = 50_000
@@ -84,10 +83,9 @@ def build(algo: str, precision: str, compile_: bool, seeds: int, device_replay: 
             learning_step(fused_w, agent, None, batch)
         else:
             # online_loop.OnlineLoop._learn's per-seed path: each seed's weights, one fused update
-            weighed = [Weighed.of(lw.weights(i, b, a)) for (a, lw, _, _), i, b in zip(lanes, idx, batches)]
-            info = agent.update(batch, torch.stack([w.weights for w in weighed]))
+            info, _, carries = per_seed_update(ws, [lane[0] for lane in lanes], agent, idx, batches, batch)
             for k, ((a, lw, _, _), i, b) in enumerate(zip(lanes, idx, batches)):
-                lw.observe(i, b, {n: v[k] for n, v in info.items()}, a, weighed[k].carry)
+                lw.observe(i, b, {n: v[k] for n, v in info.items()}, a, carries[k])
     return step, seeds
 
 

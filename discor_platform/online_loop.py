@@ -12,11 +12,10 @@ import numpy as np
 import torch
 
 from discor_platform.loop import drive
-from discor_platform.protocols import Weighed
 from discor_platform.replay import staging
 from discor_platform.replay.device import DeviceReplay
 from discor_platform.trainer import Trainer
-from discor_platform.weighting import learning_step, weight_stats
+from discor_platform.weighting import learning_step, per_seed_update, weight_stats
 
 
 class SeedView:
@@ -72,6 +71,7 @@ class OnlineLoop:
         # ``weighting``: a fused training distribution (DisCor), else each seed's own (uniform,
         # PER: sampling and priorities are per seed and cheap) is used
         self.agent, self.weighting = _fuse(lanes) if fused else (lanes[0].agent, None)
+        self.per_seed = fused and self.weighting is None  # each seed's own distribution, one fused agent
         self.batch_size = lanes[0].batch_size
         self.device = lanes[0].device
         first = lanes[0]
@@ -149,14 +149,9 @@ class OnlineLoop:
             idx = [t.weighting.sample(t.replay, self.batch_size, t.rng, t.step) for t in lanes]
             batches = [t.replay.get(i, self.device) for t, i in zip(lanes, idx)]
             batch = _stack(batches) if fused else batches[0]
-            per_seed = fused and self.weighting is None  # each seed's own distribution, one fused agent
-            if per_seed:
-                weighed = [Weighed.of(t.weighting.weights(i, b, t.agent)) for t, i, b in zip(lanes, idx, batches)]
-                if any(w.proposal is not None for w in weighed):  # one seed's proposal is not the fused agent's
-                    raise RuntimeError("a distribution weighting each seed apart cannot propose the fused agent's "
-                                       "next actions")
-                weights = _stack([w.weights for w in weighed])
-                info = self.agent.update(batch, weights)
+            if self.per_seed:
+                info, weights, carries = per_seed_update([t.weighting for t in lanes], [t.agent for t in lanes],
+                                                         self.agent, idx, batches, batch)
             else:  # one distribution: the fused one (DisCor's), or a single run's own
                 one = self.weighting if fused else lanes[0].weighting
                 info, weights = learning_step(one, self.agent, None if fused else idx[0], batch)
@@ -164,8 +159,8 @@ class OnlineLoop:
             stats = {} if lanes[0].weighting.equal_weights else weight_stats(weights, info["td_error"])
             for k, t in enumerate(lanes):
                 info_k = _seed(info, k) if fused else info
-                if per_seed:
-                    info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent, weighed[k].carry))
+                if self.per_seed:
+                    info_k.update(t.weighting.observe(idx[k], batches[k], info_k, t.agent, carries[k]))
                 info_k.update(_seed(stats, k) if fused else stats)
                 t.record_update(info_k, None)
 

@@ -5,9 +5,9 @@ import json
 
 import pytest
 
+from conftest import TINY
 from discor_platform.inprocess import build_loop, compose_run
 
-TINY = ["experiment=smoke", "threads=1", "trainer.progress_bar=false"]
 CASES = {"online": ["env=pendulum", "algo=sac", "trainer.total_steps=40", "trainer.warmup_steps=20",
                     "trainer.eval_every=40", "trainer.eval_episodes=1", "algo.batch_size=8"],
          "exact": ["env=cliffwalk", "algo=fqi", "trainer=exact", "trainer.total_steps=3", "trainer.eval_every=3"]}

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -134,6 +135,12 @@ def _schema(node):
     target = node.get("_target_") if OmegaConf.is_dict(node) else None
     if target is None:
         return OmegaConf.get_type(node)
+    return _plugin(str(target))
+
+
+@functools.lru_cache(maxsize=None)
+def _plugin(target: str):
+    """A plug-in distribution's class, imported and checked once (a refusal raises, and is not kept)."""
     from hydra.utils import get_class
 
     from discor_platform import protocols
@@ -141,7 +148,7 @@ def _schema(node):
     from discor_platform.weighting.exact import ExactWeighting
 
     try:
-        cls = get_class(str(target))
+        cls = get_class(target)
     except Exception as err:  # noqa: BLE001 (whatever the import raised: one line)
         raise ConfigError(f"algo.weighting._target_={target!r} cannot be imported ({type(err).__name__}: "
                           f"{str(err).splitlines()[0] if str(err) else 'no message'}); give module.Class "

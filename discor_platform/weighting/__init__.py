@@ -63,6 +63,17 @@ def learning_step(weighting, agent, idx, batch):
     return info, w.weights
 
 
+def per_seed_update(weightings, agents, fused_agent, idx, batches, batch):
+    """K seeds' own distributions (no ``fuse``) each weigh their batch and one fused agent updates
+    on them all, as online_loop.py runs it; each seed then observes its own row of the info.
+    -> (the update's info, the stacked weights, each seed's carry for its observe)."""
+    weighed = [Weighed.of(w.weights(i, b, a)) for w, a, i, b in zip(weightings, agents, idx, batches)]
+    if any(w.proposal is not None for w in weighed):  # one seed's proposal is not the fused agent's
+        raise RuntimeError("a distribution weighting each seed apart cannot propose the fused agent's next actions")
+    weights = torch.stack([w.weights for w in weighed])
+    return fused_agent.update(batch, weights), weights, [w.carry for w in weighed]
+
+
 @torch.no_grad()
 def weight_stats(weights: torch.Tensor, td_error: torch.Tensor) -> Dict[str, torch.Tensor]:
     """Effective sample size as a fraction of the batch, (sum w)^2 / (B sum w^2); the
